@@ -1,0 +1,69 @@
+cmake_minimum_required(VERSION 3.23...3.31)
+
+# The version has one source: include/duet/version.hpp.
+file(STRINGS include/duet/version.hpp duet_version_lines REGEX "#define DUET_VERSION_(MAJOR|MINOR|PATCH) ")
+foreach(part MAJOR MINOR PATCH)
+  string(REGEX MATCH "DUET_VERSION_${part} ([0-9]+)" _ "${duet_version_lines}")
+  set(duet_version_${part} "${CMAKE_MATCH_1}")
+endforeach()
+
+project(duet
+  VERSION ${duet_version_MAJOR}.${duet_version_MINOR}.${duet_version_PATCH}
+  DESCRIPTION "Two-person interaction models learned from demonstration, driven live"
+  LANGUAGES CXX)
+
+option(DUET_BUILD_TESTS "Build duet's tests" ${PROJECT_IS_TOP_LEVEL})
+option(DUET_BUILD_EXAMPLES "Build duet's examples" ${PROJECT_IS_TOP_LEVEL})
+option(DUET_BUILD_BENCHMARKS "Build duet's Google Benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(DUET_BUILD_DOCS "Add the Doxygen 'docs' target" ${PROJECT_IS_TOP_LEVEL})
+option(DUET_INSTALL "Generate duet's install rules" ${PROJECT_IS_TOP_LEVEL})
+option(DUET_WERROR "Treat warnings as errors in duet's own targets" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nanoflann 1.4 REQUIRED CONFIG)
+
+file(GLOB_RECURSE DUET_PUBLIC_HEADERS CONFIGURE_DEPENDS
+  "${PROJECT_SOURCE_DIR}/include/duet/*.hpp")
+
+add_library(duet INTERFACE)
+add_library(duet::duet ALIAS duet)
+target_compile_features(duet INTERFACE cxx_std_20)
+target_sources(duet INTERFACE
+  FILE_SET HEADERS BASE_DIRS "${PROJECT_SOURCE_DIR}/include" FILES ${DUET_PUBLIC_HEADERS})
+target_link_libraries(duet INTERFACE Eigen3::Eigen nanoflann::nanoflann)
+
+if(DUET_BUILD_TESTS OR DUET_BUILD_EXAMPLES OR DUET_BUILD_BENCHMARKS)
+  include(cmake/duet_warnings.cmake)
+endif()
+
+if(DUET_INSTALL)
+  include(GNUInstallDirs)
+  include(CMakePackageConfigHelpers)
+  set(DUET_CMAKE_DIR "${CMAKE_INSTALL_DATADIR}/cmake/duet")
+  install(TARGETS duet EXPORT duetTargets FILE_SET HEADERS)
+  install(EXPORT duetTargets NAMESPACE duet:: DESTINATION "${DUET_CMAKE_DIR}")
+  configure_package_config_file(cmake/duetConfig.cmake.in
+    "${PROJECT_BINARY_DIR}/duetConfig.cmake" INSTALL_DESTINATION "${DUET_CMAKE_DIR}")
+  write_basic_package_version_file("${PROJECT_BINARY_DIR}/duetConfigVersion.cmake"
+    COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+  install(FILES "${PROJECT_BINARY_DIR}/duetConfig.cmake"
+                "${PROJECT_BINARY_DIR}/duetConfigVersion.cmake"
+          DESTINATION "${DUET_CMAKE_DIR}")
+  install(FILES LICENSE DESTINATION "${CMAKE_INSTALL_DATADIR}/doc/duet")
+endif()
+
+if(PROJECT_IS_TOP_LEVEL AND DUET_BUILD_TESTS)
+  include(CTest)
+endif()
+if(BUILD_TESTING AND DUET_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(DUET_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(DUET_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+if(DUET_BUILD_DOCS)
+  add_subdirectory(docs)
+endif()

@@ -1,0 +1,10 @@
+find_package(CLI11 CONFIG REQUIRED)
+
+add_executable(arm_mirroring arm_mirroring.cpp)
+target_link_libraries(arm_mirroring PRIVATE duet::duet duet_warnings CLI11::CLI11)
+
+if(BUILD_TESTING AND DUET_BUILD_TESTS)
+  # The main example runs end to end as a test, writing into the build tree.
+  add_test(NAME example.arm_mirroring
+    COMMAND arm_mirroring --out "${CMAKE_CURRENT_BINARY_DIR}/arm_mirroring_out")
+endif()

@@ -1,0 +1,21 @@
+#pragma once
+
+/// @file
+/// @brief The umbrella header: includes every public header of duet.
+
+#include <duet/core/concepts.hpp>
+#include <duet/core/error.hpp>
+#include <duet/core/random.hpp>
+#include <duet/core/recording.hpp>
+#include <duet/core/types.hpp>
+#include <duet/data/arm_mirroring.hpp>
+#include <duet/data/manifolds.hpp>
+#include <duet/expand/knn_expander.hpp>
+#include <duet/expand/neighbor_projector.hpp>
+#include <duet/map/linear.hpp>
+#include <duet/map/windowed.hpp>
+#include <duet/model/evaluation.hpp>
+#include <duet/model/interaction_model.hpp>
+#include <duet/model/session.hpp>
+#include <duet/reduce/pca.hpp>
+#include <duet/version.hpp>

@@ -1,0 +1,293 @@
+#pragma once
+
+/// @file
+/// @brief duet::InteractionModel: learns how a responder answers a user, and answers live.
+
+#include <duet/core/concepts.hpp>
+#include <duet/core/error.hpp>
+#include <duet/core/recording.hpp>
+#include <duet/expand/neighbor_projector.hpp>
+#include <duet/model/evaluation.hpp>
+#include <duet/model/session.hpp>
+
+#include <span>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+namespace duet {
+
+namespace detail {
+/// Stands in for a projector or its state when the reducer projects by itself.
+struct NoProjector {};
+
+template <class R>
+using ProjectorFor = std::conditional_t<OutOfSampleReducer<R>, NoProjector, NeighborProjector>;
+template <class R>
+using ProjectorStateFor =
+    std::conditional_t<OutOfSampleReducer<R>, NoProjector, NeighborProjector::State>;
+
+/// Splits the columns of `all` into consecutive blocks of the demonstrations' frame counts.
+inline std::vector<Matrix> split(const Matrix& all, std::span<const Demonstration> demos) {
+  std::vector<Matrix> parts;
+  parts.reserve(demos.size());
+  Index at = 0;
+  for (const Demonstration& d : demos) {
+    parts.emplace_back(all.middleCols(at, d.user.size()));
+    at += d.user.size();
+  }
+  return parts;
+}
+
+/// Stacks one person's frames of all demonstrations side by side.
+inline Matrix stack_frames(std::span<const Demonstration> demos, bool responder) {
+  Index total = 0;
+  for (const Demonstration& d : demos) total += d.user.size();
+  const Recording& first = responder ? demos[0].responder : demos[0].user;
+  Matrix all(first.dimension(), total);
+  Index at = 0;
+  for (const Demonstration& d : demos) {
+    const Recording& r = responder ? d.responder : d.user;
+    all.middleCols(at, r.size()) = r.frames;
+    at += r.size();
+  }
+  return all;
+}
+}  // namespace detail
+
+/// @brief A two-person interaction model: two posture spaces, a mapper between them, and an
+/// expander back to the responder's frames.
+///
+/// `learn` fits ReducerA on the user's frames and ReducerB on the responder's, fits the
+/// mapper from the user's low-dimensional trajectory to the responder's (one sequence per
+/// demonstration), and fits the expander from the responder's posture space back to the
+/// responder's frames. Live (duet::Session), each user frame is projected into the user's
+/// posture space (by the reducer's own map when it is a duet::OutOfSampleReducer, otherwise by
+/// a duet::NeighborProjector over the training frames, thesis 4.5), mapped, and expanded.
+///
+/// After learning the model is immutable: everything per stream lives in a Session, so one
+/// model can serve several users or threads at once.
+///
+/// @tparam ReducerA the user's duet::Reducer
+/// @tparam MapperT the duet::Mapper from the user's to the responder's posture space
+/// @tparam ExpanderT the responder's duet::Expander
+/// @tparam ReducerB the responder's duet::Reducer (ReducerA by default)
+/// @ingroup model
+template <Reducer ReducerA, Mapper MapperT, Expander ExpanderT, Reducer ReducerB = ReducerA>
+class InteractionModel {
+ public:
+  /// @brief Per-stream state used by Session; make it with stream_state().
+  struct StreamState {
+    detail::ProjectorStateFor<ReducerA> user_projection;  ///< projector search state, if any
+    typename MapperT::State mapper;                       ///< the mapper's window or memory
+    typename ExpanderT::State expander;                   ///< the expander's search state
+    Vector user_point;                                    ///< the user's last point
+    Vector responder_point;                               ///< the responder's last point
+  };
+
+  /// @brief The session type of this model.
+  using SessionType = Session<InteractionModel>;
+
+  InteractionModel() = default;
+
+  /// @brief Composes a model from configured components; one reducer serves both people.
+  /// @param reducer the reducer, copied for the user and for the responder
+  /// @param mapper the mapper
+  /// @param expander the expander
+  InteractionModel(ReducerA reducer, MapperT mapper, ExpanderT expander)
+    requires std::same_as<ReducerA, ReducerB>
+      : user_reducer_(reducer), responder_reducer_(std::move(reducer)),
+        mapper_(std::move(mapper)), expander_(std::move(expander)) {}
+
+  /// @brief Composes a model with a reducer for each person.
+  /// @param user_reducer the user's reducer
+  /// @param mapper the mapper
+  /// @param expander the expander
+  /// @param responder_reducer the responder's reducer
+  InteractionModel(ReducerA user_reducer, MapperT mapper, ExpanderT expander,
+                   ReducerB responder_reducer)
+      : user_reducer_(std::move(user_reducer)),
+        responder_reducer_(std::move(responder_reducer)), mapper_(std::move(mapper)),
+        expander_(std::move(expander)) {}
+
+  /// @brief Learns from one demonstration.
+  /// @param demo the demonstration
+  /// @throws duet::Error as learn(std::span<const Demonstration>)
+  void learn(const Demonstration& demo) { learn(std::span<const Demonstration>(&demo, 1)); }
+
+  /// @brief Learns from several demonstrations of the same interaction.
+  ///
+  /// Both reducers learn from all demonstrations' frames together; the mapper sees each
+  /// demonstration as its own sequence, so windows never cross from one into the next. On
+  /// failure the model is left as it was.
+  /// @param demos the demonstrations (same channel counts; each with as many user as
+  ///        responder frames)
+  /// @throws duet::InvalidArgument for empty, mismatched or non-finite demonstrations, or
+  ///         a component's own limits (a window longer than a demonstration, k too large)
+  /// @par Complexity
+  /// The sum of the components' fits on T = all frames.
+  void learn(std::span<const Demonstration> demos) {
+    validate(demos);
+    const Matrix user_frames = detail::stack_frames(demos, false);
+    const Matrix responder_frames = detail::stack_frames(demos, true);
+    ReducerA user = user_reducer_;
+    ReducerB responder = responder_reducer_;
+    user.fit(user_frames);
+    responder.fit(responder_frames);
+    const std::vector<Matrix> user_points = detail::split(user.embedding(), demos);
+    const std::vector<Matrix> responder_points = detail::split(responder.embedding(), demos);
+    MapperT mapper = mapper_;
+    mapper.fit(user_points, responder_points);
+    detail::require(mapper.input_dimension() == user.dimension() &&
+                        mapper.output_dimension() == responder.dimension(),
+                    "InteractionModel::learn", "the mapper maps ", mapper.input_dimension(),
+                    " to ", mapper.output_dimension(), " dimensions (expected ",
+                    user.dimension(), " to ", responder.dimension(), ")");
+    ExpanderT expander = expander_;
+    expander.fit(responder.embedding(), responder_frames);
+    detail::ProjectorFor<ReducerA> user_projector = user_projector_;
+    detail::ProjectorFor<ReducerB> responder_projector = responder_projector_;
+    if constexpr (!OutOfSampleReducer<ReducerA>) user_projector.fit(user_frames, user.embedding());
+    if constexpr (!OutOfSampleReducer<ReducerB>)
+      responder_projector.fit(responder_frames, responder.embedding());
+    // Everything succeeded: commit.
+    user_reducer_ = std::move(user);
+    responder_reducer_ = std::move(responder);
+    mapper_ = std::move(mapper);
+    expander_ = std::move(expander);
+    user_projector_ = std::move(user_projector);
+    responder_projector_ = std::move(responder_projector);
+    rest_pose_ = demos[0].responder.frames.col(0);
+    responder_template_ = demos[0].responder;
+    responder_template_.frames.resize(0, 0);
+    learned_ = true;
+  }
+
+  /// @brief Starts a live session.
+  /// @param params the session's settings
+  /// @return a session; the model must outlive it
+  /// @throws duet::InvalidArgument if the model has not learned
+  [[nodiscard]] SessionType session(const SessionParams& params = {}) const {
+    return SessionType(*this, params);
+  }
+
+  /// @brief Replays a whole user recording offline through a fresh session.
+  /// @param user the user's frames (user_dimension() channels)
+  /// @param params the session's settings
+  /// @return the responder's frames, with the user's frame period and the responder's
+  ///         channel names
+  /// @throws duet::InvalidArgument if the recording does not fit the model
+  [[nodiscard]] Recording respond(const Recording& user, const SessionParams& params = {}) const {
+    return replay(user, params).second;
+  }
+
+  /// @brief Replays a demonstration's user and compares the response with its responder.
+  /// @param demo the demonstration; need not be one the model learned from
+  /// @param params the session's settings (e.g. smoothing)
+  /// @return the posture-space error heuristic (thesis table 7.1) and joint-space errors
+  /// @throws duet::InvalidArgument if the demonstration does not fit the model
+  [[nodiscard]] Evaluation evaluate(const Demonstration& demo,
+                                    const SessionParams& params = {}) const {
+    validate(std::span<const Demonstration>(&demo, 1));
+    detail::require(demo.responder.dimension() == responder_dimension(),
+                    "InteractionModel::evaluate", "responder recording has ",
+                    demo.responder.dimension(), " channels (expected ", responder_dimension(),
+                    ")");
+    auto [points, predicted] = replay(demo.user, params);
+    Matrix recorded(responder_reducer_.dimension(), demo.responder.size());
+    detail::ProjectorStateFor<ReducerB> state{};
+    if constexpr (!OutOfSampleReducer<ReducerB>) state = responder_projector_.initial_state();
+    for (Index t = 0; t < demo.responder.size(); ++t) {
+      if constexpr (OutOfSampleReducer<ReducerB>)
+        responder_reducer_.project(demo.responder.frames.col(t), recorded.col(t));
+      else
+        responder_projector_.project(state, demo.responder.frames.col(t), recorded.col(t));
+    }
+    return compare(std::move(points), std::move(recorded), std::move(predicted), demo.responder);
+  }
+
+  /// @brief Makes the per-stream state a Session needs (allocates).
+  /// @return the state
+  [[nodiscard]] StreamState stream_state() const {
+    StreamState s{{}, mapper_.initial_state(), expander_.initial_state(),
+                  Vector::Zero(user_reducer_.dimension()),
+                  Vector::Zero(responder_reducer_.dimension())};
+    if constexpr (!OutOfSampleReducer<ReducerA>) s.user_projection = user_projector_.initial_state();
+    return s;
+  }
+
+  /// @brief Starts a new interaction in a stream's state.
+  /// @param s the state
+  /// @rtsafe
+  void reset(StreamState& s) const noexcept {
+    if constexpr (!OutOfSampleReducer<ReducerA>) user_projector_.reset(s.user_projection);
+    mapper_.reset(s.mapper);
+    expander_.reset(s.expander);
+  }
+
+  /// @brief The bare live step: project, map, expand. Session adds smoothing and checks.
+  /// @param s the stream's state
+  /// @param user a finite user frame of user_dimension() values
+  /// @param responder the responder frame to write
+  /// @rtsafe
+  void step(StreamState& s, FrameIn user, FrameOut responder) const noexcept {
+    if constexpr (OutOfSampleReducer<ReducerA>)
+      user_reducer_.project(user, s.user_point);
+    else
+      user_projector_.project(s.user_projection, user, s.user_point);
+    mapper_.step(s.mapper, s.user_point, s.responder_point);
+    expander_.expand(s.expander, s.responder_point, responder);
+  }
+
+  /// @return whether learn() has succeeded.
+  [[nodiscard]] bool learned() const noexcept { return learned_; }
+  /// @return the user's channel count D (0 before learning).
+  [[nodiscard]] Index user_dimension() const noexcept { return user_reducer_.input_dimension(); }
+  /// @return the responder's channel count (0 before learning).
+  [[nodiscard]] Index responder_dimension() const noexcept {
+    return expander_.output_dimension();
+  }
+  /// @return the responder's first recorded frame, the output before any good user frame.
+  [[nodiscard]] const Vector& rest_pose() const noexcept { return rest_pose_; }
+  /// @return the user's reducer.
+  [[nodiscard]] const ReducerA& user_reducer() const noexcept { return user_reducer_; }
+  /// @return the responder's reducer.
+  [[nodiscard]] const ReducerB& responder_reducer() const noexcept { return responder_reducer_; }
+  /// @return the mapper.
+  [[nodiscard]] const MapperT& mapper() const noexcept { return mapper_; }
+  /// @return the expander.
+  [[nodiscard]] const ExpanderT& expander() const noexcept { return expander_; }
+
+ private:
+  std::pair<Matrix, Recording> replay(const Recording& user, const SessionParams& params) const {
+    detail::require(learned_, "InteractionModel::respond",
+                    "the model has not learned (call learn first)");
+    detail::require_recording(user, "InteractionModel::respond", "user recording");
+    detail::require(user.dimension() == user_dimension(), "InteractionModel::respond",
+                    "user recording has ", user.dimension(), " channels (expected ",
+                    user_dimension(), ")");
+    SessionType live(*this, params);
+    Matrix points(responder_reducer_.dimension(), user.size());
+    Recording out = responder_template_;
+    out.frame_period = user.frame_period;
+    out.frames.resize(responder_dimension(), user.size());
+    for (Index t = 0; t < user.size(); ++t) {
+      live.step(user.frames.col(t), out.frames.col(t));
+      points.col(t) = live.responder_point();
+    }
+    return {std::move(points), std::move(out)};
+  }
+
+  ReducerA user_reducer_{};
+  ReducerB responder_reducer_{};
+  MapperT mapper_{};
+  ExpanderT expander_{};
+  [[no_unique_address]] detail::ProjectorFor<ReducerA> user_projector_{};
+  [[no_unique_address]] detail::ProjectorFor<ReducerB> responder_projector_{};
+  Vector rest_pose_;
+  Recording responder_template_;
+  bool learned_ = false;
+};
+
+}  // namespace duet

@@ -1,0 +1,145 @@
+#pragma once
+
+/// @file
+/// @brief duet::Session: one live stream through a learned interaction model.
+
+#include <duet/core/error.hpp>
+#include <duet/core/types.hpp>
+
+#include <utility>
+
+namespace duet {
+
+/// @brief Settings of a duet::Session; all fields have valid defaults.
+/// @ingroup model
+struct SessionParams {
+  /// Moving mean over this many user frames before projection; 1 = no smoothing (the thesis
+  /// used 16, 7.1). At the start of an interaction the mean covers the frames seen so far.
+  Index smoothing = 1;
+};
+
+/// @brief What a step did.
+/// @ingroup model
+enum class StepStatus {
+  Ok,            ///< the output is the model's response to this frame
+  InvalidFrame,  ///< the user frame held NaN or Inf: the output is the last good output
+  WrongSize,     ///< a frame had the wrong size: the output was not touched
+};
+
+/// @brief The result of Session::step.
+/// @ingroup model
+struct StepResult {
+  StepStatus status = StepStatus::Ok;  ///< what happened
+  /// @return whether the output is a response to this frame.
+  [[nodiscard]] bool ok() const noexcept { return status == StepStatus::Ok; }
+};
+
+/// @brief One live interaction with a learned model: user frames in, responder frames out.
+///
+/// A session holds everything that changes from frame to frame (the smoothing buffer, the
+/// mapper's window or reservoir, the expander's search cache, scratch vectors); the model
+/// stays `const`, so one model serves many sessions, one per user or thread. The model must
+/// outlive its sessions.
+///
+/// @par Real-time safety
+/// After construction, step() and reset() allocate nothing, lock nothing and throw nothing.
+/// A user frame with NaN or Inf is not used: step() reports StepStatus::InvalidFrame and
+/// writes the last good output again (before any good frame: the responder's first
+/// recorded frame). checked_step() is the same step with size checks that throw, for
+/// development.
+///
+/// @tparam Model a learned duet::InteractionModel
+/// @ingroup model
+template <class Model>
+class Session {
+ public:
+  /// @brief Starts a session on a learned model.
+  /// @param model the model; must outlive the session
+  /// @param params the session's settings
+  /// @throws duet::InvalidArgument if the model has not learned or the settings are bad
+  explicit Session(const Model& model, const SessionParams& params = {})
+      : model_(&model), params_(params) {
+    detail::require(model.learned(), "Session::Session",
+                    "the model has not learned (call learn first)");
+    detail::require(params.smoothing >= 1, "Session::Session", "SessionParams::smoothing is ",
+                    params.smoothing, " (expected at least 1 frame)");
+    stream_ = model.stream_state();
+    history_ = Matrix::Zero(model.user_dimension(), params.smoothing);
+    smoothed_ = Vector::Zero(model.user_dimension());
+    last_ = model.rest_pose();
+  }
+
+  /// @brief Answers one user frame with one responder frame.
+  /// @param user the user's frame (user_dimension() values)
+  /// @param responder the responder frame to write (responder_dimension() values)
+  /// @return Ok, InvalidFrame (NaN/Inf in `user`: last good output written) or WrongSize
+  ///         (`responder` untouched)
+  /// @rtsafe
+  StepResult step(FrameIn user, FrameOut responder) noexcept {
+    if (user.size() != smoothed_.size() || responder.size() != last_.size())
+      return {StepStatus::WrongSize};
+    if (!user.allFinite()) {
+      responder = last_;
+      return {StepStatus::InvalidFrame};
+    }
+    const Index n = history_.cols();
+    if (n == 1) {
+      smoothed_ = user;
+    } else {
+      history_.col(next_) = user;
+      next_ = next_ + 1 == n ? 0 : next_ + 1;
+      if (seen_ < n) ++seen_;
+      smoothed_.noalias() = history_.leftCols(seen_).rowwise().sum();
+      smoothed_ /= static_cast<Scalar>(seen_);
+    }
+    model_->step(stream_, smoothed_, responder);
+    last_ = responder;
+    return {StepStatus::Ok};
+  }
+
+  /// @brief step() with size checks that throw, for development and tests.
+  /// @param user the user's frame
+  /// @param responder the responder frame to write
+  /// @return as step()
+  /// @throws duet::InvalidArgument naming the frame whose size is wrong
+  StepResult checked_step(FrameIn user, FrameOut responder) {
+    detail::require(user.size() == smoothed_.size(), "Session::step", "user frame has ",
+                    user.size(), " values (expected ", smoothed_.size(), ")");
+    detail::require(responder.size() == last_.size(), "Session::step", "responder frame has ",
+                    responder.size(), " values (expected ", last_.size(), ")");
+    return step(user, responder);
+  }
+
+  /// @brief Starts a new interaction: empties the smoothing buffer, the window and the
+  /// search cache, and sets the held output back to the rest pose.
+  /// @rtsafe
+  void reset() noexcept {
+    model_->reset(stream_);
+    seen_ = 0;
+    next_ = 0;
+    last_ = model_->rest_pose();
+  }
+
+  /// @return the user's low-dimensional point of the last good step.
+  [[nodiscard]] const Vector& user_point() const noexcept { return stream_.user_point; }
+  /// @return the responder's low-dimensional point of the last good step.
+  [[nodiscard]] const Vector& responder_point() const noexcept {
+    return stream_.responder_point;
+  }
+  /// @return the last good output frame (the rest pose before the first).
+  [[nodiscard]] const Vector& last_output() const noexcept { return last_; }
+  /// @return the model.
+  [[nodiscard]] const Model& model() const noexcept { return *model_; }
+  /// @return the settings.
+  [[nodiscard]] const SessionParams& params() const noexcept { return params_; }
+
+ private:
+  const Model* model_;
+  SessionParams params_;
+  typename Model::StreamState stream_;
+  Matrix history_;
+  Vector smoothed_, last_;
+  Index seen_ = 0, next_ = 0;
+};
+
+}  // namespace duet

@@ -1,0 +1,68 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Where the real recordings live (see DESIGN.md, "Reference data").
+set(DUET_DATA_DEFAULT "${PROJECT_SOURCE_DIR}/../shared/data")
+
+# Compile-only concept tests: a failed build is a failed test.
+add_library(duet_static_tests OBJECT static/concepts_test.cpp)
+target_link_libraries(duet_static_tests PRIVATE duet::duet duet_warnings)
+add_test(NAME static.concepts
+  COMMAND "${CMAKE_COMMAND}" --build "${PROJECT_BINARY_DIR}" --target duet_static_tests)
+
+add_executable(duet_unit_tests
+  unit/core/recording_test.cpp
+  unit/core/kd_tree_test.cpp
+  unit/core/reconstruction_weights_test.cpp
+  unit/reduce/pca_test.cpp
+  unit/expand/knn_expander_test.cpp
+  unit/map/linear_test.cpp
+  unit/map/windowed_test.cpp
+  unit/model/interaction_model_test.cpp
+  unit/model/session_test.cpp
+  unit/data/data_test.cpp)
+target_include_directories(duet_unit_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(duet_unit_tests PRIVATE duet::duet duet_warnings GTest::gtest_main)
+gtest_discover_tests(duet_unit_tests DISCOVERY_TIMEOUT 60)
+
+# Real-time path: every translation unit agrees on EIGEN_RUNTIME_NO_MALLOC (an ODR matter),
+# and the executable counts every global operator new.
+add_executable(duet_realtime_tests realtime/session_alloc_test.cpp)
+target_include_directories(duet_realtime_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+target_compile_definitions(duet_realtime_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+target_link_libraries(duet_realtime_tests PRIVATE duet::duet duet_warnings GTest::gtest_main)
+gtest_discover_tests(duet_realtime_tests DISCOVERY_TIMEOUT 60)
+
+# The README's usage example, cut out of README.md and compiled, so the README cannot rot.
+file(READ "${PROJECT_SOURCE_DIR}/README.md" duet_readme)
+string(REGEX MATCH "<!-- usage -->[ \t\r\n]*```cpp\n(.*)\n```[ \t\r\n]*<!-- /usage -->" _ "${duet_readme}")
+if(NOT CMAKE_MATCH_1)
+  message(FATAL_ERROR "README.md has no ```cpp block between <!-- usage --> and <!-- /usage -->")
+endif()
+file(CONFIGURE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/readme_usage.cpp" CONTENT "${CMAKE_MATCH_1}\n" @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/README.md")
+add_executable(duet_readme_usage "${CMAKE_CURRENT_BINARY_DIR}/readme_usage.cpp")
+target_link_libraries(duet_readme_usage PRIVATE duet::duet duet_warnings)
+add_test(NAME readme.usage COMMAND duet_readme_usage)
+
+# Package tests: stage an install and build a find_package consumer against it; build an
+# add_subdirectory consumer from the source tree.
+set(duet_stage "${CMAKE_CURRENT_BINARY_DIR}/stage")
+add_test(NAME package.stage
+  COMMAND "${CMAKE_COMMAND}" --install "${PROJECT_BINARY_DIR}" --prefix "${duet_stage}")
+set_tests_properties(package.stage PROPERTIES FIXTURES_SETUP duet_staged)
+add_test(NAME package.find_package
+  COMMAND "${CMAKE_CTEST_COMMAND}" --build-and-test
+    "${CMAKE_CURRENT_SOURCE_DIR}/package/find_package"
+    "${CMAKE_CURRENT_BINARY_DIR}/package/find_package"
+    --build-generator "${CMAKE_GENERATOR}"
+    --build-options "-DCMAKE_PREFIX_PATH=${duet_stage}" "-DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}"
+    --test-command duet_consumer)
+set_tests_properties(package.find_package PROPERTIES FIXTURES_REQUIRED duet_staged)
+add_test(NAME package.add_subdirectory
+  COMMAND "${CMAKE_CTEST_COMMAND}" --build-and-test
+    "${CMAKE_CURRENT_SOURCE_DIR}/package/add_subdirectory"
+    "${CMAKE_CURRENT_BINARY_DIR}/package/add_subdirectory"
+    --build-generator "${CMAKE_GENERATOR}"
+    --build-options "-DDUET_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "-DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}"
+    --test-command duet_consumer)

@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.23)
+project(duet_find_package_consumer LANGUAGES CXX)
+find_package(duet 0.1 CONFIG REQUIRED)
+add_executable(duet_consumer ../consumer.cpp)
+target_link_libraries(duet_consumer PRIVATE duet::duet)

@@ -1,0 +1,129 @@
+// Session::step allocates nothing: every global operator new is counted, and Eigen's
+// no-malloc switch is set while the steps run (EIGEN_RUNTIME_NO_MALLOC is defined for this
+// executable by CMake).
+#include <duet/duet.hpp>
+
+#include <support/no_alloc_scope.hpp>
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <limits>
+#include <new>
+
+namespace {
+std::atomic<long> allocations{0};
+}
+
+long support::heap_allocations() noexcept { return allocations.load(); }
+
+// GCC pairs the replaced operator delete's free() with the replaced operator new it cannot
+// see through and warns of a mismatch that is not there: both sides use malloc and free.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+
+void* operator new(std::size_t size) {
+  allocations.fetch_add(1);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) { return ::operator new(size); }
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  allocations.fetch_add(1);
+  return std::malloc(size == 0 ? 1 : size);
+}
+void* operator new[](std::size_t size, const std::nothrow_t& tag) noexcept {
+  return ::operator new(size, tag);
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace {
+
+constexpr duet::Index steps = 100000;
+
+// Drives `steps` frames through a session: a user recording replayed back and forth, with a
+// NaN frame, a wrong-sized frame and a reset now and then, all inside the no-alloc scope.
+template <class Model>
+long allocations_of_steps(const Model& model, const duet::SessionParams& params) {
+  const duet::Demonstration demo = duet::arm_mirroring({.seed = 5});
+  auto session = model.session(params);
+  duet::Vector out(model.responder_dimension());
+  duet::Vector nan_frame = demo.user.frames.col(0);
+  nan_frame[2] = std::numeric_limits<double>::quiet_NaN();
+  const duet::Vector short_frame = demo.user.frames.col(0).head(3);
+  const duet::Index frames = demo.user.size();
+  long ok = 0;
+  support::NoAllocScope scope;
+  for (duet::Index i = 0; i < steps; ++i) {
+    const duet::Index cycle = i % (2 * frames);
+    const duet::Index t = cycle < frames ? cycle : 2 * frames - 1 - cycle;
+    if (i % 997 == 0) (void)session.step(nan_frame, out);
+    if (i % 1009 == 0) (void)session.step(short_frame, out);
+    if (i % 5003 == 0) session.reset();
+    ok += session.step(demo.user.frames.col(t), out).ok() ? 1 : 0;
+  }
+  const long made = scope.allocations();
+  EXPECT_EQ(ok, steps);
+  return made;
+}
+
+TEST(RealTime, PcaWindowedLinearKnnStepDoesNotAllocate) {
+  duet::InteractionModel model{duet::Pca{{.dimension = 6}},
+                               duet::Windowed<duet::Linear>{{.window = 10}},
+                               duet::KnnExpander{{.k = 8}}};
+  model.learn(duet::arm_mirroring());
+  EXPECT_EQ(allocations_of_steps(model, {}), 0);
+}
+
+TEST(RealTime, SmoothedStepDoesNotAllocate) {
+  duet::InteractionModel model{duet::Pca{}, duet::Windowed<duet::Linear>{{.window = 4}},
+                               duet::KnnExpander{{.cache = 0}}};
+  model.learn(duet::arm_mirroring());
+  EXPECT_EQ(allocations_of_steps(model, {.smoothing = 16}), 0);
+}
+
+// A reducer without its own projection, so the session projects through the neighbour
+// projector's brute-force scan over the 24-channel frames.
+class ProjectionFreePca {
+ public:
+  void fit(duet::FramesIn frames) { pca_.fit(frames); }
+  [[nodiscard]] const duet::Matrix& embedding() const { return pca_.embedding(); }
+  [[nodiscard]] duet::Index dimension() const noexcept { return pca_.dimension(); }
+  [[nodiscard]] duet::Index input_dimension() const noexcept { return pca_.input_dimension(); }
+
+ private:
+  duet::Pca pca_;
+};
+
+TEST(RealTime, NeighborProjectorStepDoesNotAllocate) {
+  duet::InteractionModel<ProjectionFreePca, duet::Windowed<duet::Linear>, duet::KnnExpander,
+                         duet::Pca>
+      model{ProjectionFreePca{}, duet::Windowed<duet::Linear>{{.window = 3}},
+            duet::KnnExpander{}, duet::Pca{}};
+  model.learn(duet::arm_mirroring());
+  EXPECT_EQ(allocations_of_steps(model, {.smoothing = 4}), 0);
+}
+
+TEST(RealTime, HighDimensionalExpanderDoesNotAllocate) {
+  // A posture space above the kd-tree bound of 16 dimensions: the brute-force path.
+  duet::InteractionModel model{duet::Pca{{.dimension = 18}},
+                               duet::Windowed<duet::Linear>{{.window = 2}},
+                               duet::KnnExpander{}};
+  model.learn(duet::arm_mirroring());
+  EXPECT_EQ(allocations_of_steps(model, {}), 0);
+}
+
+TEST(RealTime, TheCounterCounts) {
+  support::NoAllocScope scope;
+  Eigen::internal::set_is_malloc_allowed(true);  // only operator new is under test here
+  void* p = ::operator new(sizeof(int));  // an explicit call cannot be elided
+  ::operator delete(p);
+  EXPECT_EQ(scope.allocations(), 1);
+}
+
+}  // namespace

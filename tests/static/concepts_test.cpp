@@ -1,0 +1,110 @@
+// Compile-only: every concept accepts its archetype and rejects each near-miss.
+#include <duet/duet.hpp>
+
+#include <span>
+
+namespace archetype {
+using namespace duet;
+
+struct Reducer {
+  void fit(FramesIn) {}
+  [[nodiscard]] const Matrix& embedding() const { return embedding_; }
+  [[nodiscard]] Index dimension() const noexcept { return 0; }
+  [[nodiscard]] Index input_dimension() const noexcept { return 0; }
+  Matrix embedding_;
+};
+struct OutOfSample : Reducer {
+  void project(FrameIn, FrameOut) const noexcept {}
+};
+struct Expander {
+  struct State {};
+  void fit(FramesIn, FramesIn) {}
+  [[nodiscard]] State initial_state() const { return {}; }
+  void reset(State&) const noexcept {}
+  void expand(State&, FrameIn, FrameOut) const noexcept {}
+  [[nodiscard]] Index input_dimension() const noexcept { return 0; }
+  [[nodiscard]] Index output_dimension() const noexcept { return 0; }
+};
+struct Mapper {
+  struct State {};
+  void fit(std::span<const Matrix>, std::span<const Matrix>) {}
+  [[nodiscard]] State initial_state() const { return {}; }
+  void reset(State&) const noexcept {}
+  void step(State&, FrameIn, FrameOut) const noexcept {}
+  [[nodiscard]] Index input_dimension() const noexcept { return 0; }
+  [[nodiscard]] Index output_dimension() const noexcept { return 0; }
+};
+
+// Reducer near-misses.
+struct NoFit { const Matrix& embedding() const { return m; } Index dimension() const noexcept { return 0; } Index input_dimension() const noexcept { return 0; } Matrix m; };
+struct EmbeddingByValue : Reducer { Matrix embedding() const { return {}; } };
+struct ThrowingDimension : Reducer { Index dimension() const { return 0; } };
+struct NoInputDimension { void fit(FramesIn) {} const Matrix& embedding() const { return m; } Index dimension() const noexcept { return 0; } Matrix m; };
+struct MoveOnlyReducer : Reducer { MoveOnlyReducer() = default; MoveOnlyReducer(MoveOnlyReducer&&) = default; MoveOnlyReducer& operator=(MoveOnlyReducer&&) = default; };
+struct ThrowingProject : Reducer { void project(FrameIn, FrameOut) const {} };
+struct MutatingProject : Reducer { void project(FrameIn, FrameOut) noexcept {} };
+
+// Expander near-misses.
+struct ExpanderNoState { void fit(FramesIn, FramesIn) {} };
+struct ThrowingExpand : Expander { void expand(State&, FrameIn, FrameOut) const {} };
+struct ThrowingExpanderReset : Expander { void reset(State&) const {} };
+struct ExpanderWrongFit : Expander { void fit(FramesIn) {} };
+struct ExpanderNoDimensions { struct State {}; void fit(FramesIn, FramesIn) {} State initial_state() const { return {}; } void reset(State&) const noexcept {} void expand(State&, FrameIn, FrameOut) const noexcept {} };
+
+// Mapper near-misses.
+struct ThrowingStep : Mapper { void step(State&, FrameIn, FrameOut) const {} };
+struct StatelessStep : Mapper { void step(FrameIn, FrameOut) const noexcept {} };
+struct ThrowingMapperReset : Mapper { void reset(State&) const {} };
+struct MapperSingleSequence : Mapper { void fit(FramesIn, FramesIn) {} };
+struct MapperWrongInitialState : Mapper { int initial_state() const { return 0; } };
+}  // namespace archetype
+
+static_assert(duet::Reducer<archetype::Reducer>);
+static_assert(!duet::OutOfSampleReducer<archetype::Reducer>);
+static_assert(duet::OutOfSampleReducer<archetype::OutOfSample>);
+static_assert(!duet::Reducer<archetype::NoFit>);
+static_assert(!duet::Reducer<archetype::EmbeddingByValue>);
+static_assert(!duet::Reducer<archetype::ThrowingDimension>);
+static_assert(!duet::Reducer<archetype::NoInputDimension>);
+static_assert(!duet::Reducer<archetype::MoveOnlyReducer>);
+static_assert(!duet::OutOfSampleReducer<archetype::ThrowingProject>);
+static_assert(!duet::OutOfSampleReducer<archetype::MutatingProject>);
+
+static_assert(duet::Expander<archetype::Expander>);
+static_assert(!duet::Expander<archetype::ExpanderNoState>);
+static_assert(!duet::Expander<archetype::ThrowingExpand>);
+static_assert(!duet::Expander<archetype::ThrowingExpanderReset>);
+static_assert(!duet::Expander<archetype::ExpanderWrongFit>);
+static_assert(!duet::Expander<archetype::ExpanderNoDimensions>);
+
+static_assert(duet::Mapper<archetype::Mapper>);
+static_assert(!duet::Mapper<archetype::ThrowingStep>);
+static_assert(!duet::Mapper<archetype::StatelessStep>);
+static_assert(!duet::Mapper<archetype::ThrowingMapperReset>);
+static_assert(!duet::Mapper<archetype::MapperSingleSequence>);
+static_assert(!duet::Mapper<archetype::MapperWrongInitialState>);
+
+// The library's own models.
+static_assert(duet::OutOfSampleReducer<duet::Pca>);
+static_assert(duet::Expander<duet::KnnExpander>);
+static_assert(!duet::Expander<duet::NeighborProjector>);  // a projector, not an expander
+static_assert(duet::Mapper<duet::Linear>);
+static_assert(duet::Mapper<duet::Windowed<duet::Linear>>);
+static_assert(duet::Mapper<duet::Windowed<duet::Windowed<duet::Linear>>>);
+static_assert(!duet::Mapper<duet::Pca>);
+
+// Defaults are valid: every component is default-constructible.
+static_assert(std::default_initializable<duet::Pca>);
+static_assert(std::default_initializable<duet::KnnExpander>);
+static_assert(std::default_initializable<duet::Windowed<duet::Linear>>);
+
+// Deduction: one reducer for both people.
+using Model = decltype(duet::InteractionModel{duet::Pca{}, duet::Windowed<duet::Linear>{},
+                                              duet::KnnExpander{}});
+static_assert(std::same_as<Model, duet::InteractionModel<duet::Pca, duet::Windowed<duet::Linear>,
+                                                         duet::KnnExpander, duet::Pca>>);
+// The model only accepts models of the concepts.
+template <class R, class M, class E>
+concept Composable = requires { typename duet::InteractionModel<R, M, E>; };
+static_assert(Composable<duet::Pca, duet::Linear, duet::KnnExpander>);
+static_assert(!Composable<duet::Pca, duet::KnnExpander, duet::Linear>);
