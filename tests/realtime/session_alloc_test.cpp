@@ -4,6 +4,7 @@
 #include <duet/duet.hpp>
 
 #include <support/no_alloc_scope.hpp>
+#include <support/projection_free_pca.hpp>
 
 #include <gtest/gtest.h>
 
@@ -89,21 +90,10 @@ TEST(RealTime, SmoothedStepDoesNotAllocate) {
 
 // A reducer without its own projection, so the session projects through the neighbour
 // projector's brute-force scan over the 24-channel frames.
-class ProjectionFreePca {
- public:
-  void fit(duet::FramesIn frames) { pca_.fit(frames); }
-  [[nodiscard]] const duet::Matrix& embedding() const { return pca_.embedding(); }
-  [[nodiscard]] duet::Index dimension() const noexcept { return pca_.dimension(); }
-  [[nodiscard]] duet::Index input_dimension() const noexcept { return pca_.input_dimension(); }
-
- private:
-  duet::Pca pca_;
-};
-
 TEST(RealTime, NeighborProjectorStepDoesNotAllocate) {
-  duet::InteractionModel<ProjectionFreePca, duet::Windowed<duet::Linear>, duet::KnnExpander,
+  duet::InteractionModel<support::ProjectionFreePca, duet::Windowed<duet::Linear>, duet::KnnExpander,
                          duet::Pca>
-      model{ProjectionFreePca{}, duet::Windowed<duet::Linear>{{.window = 3}},
+      model{support::ProjectionFreePca{}, duet::Windowed<duet::Linear>{{.window = 3}},
             duet::KnnExpander{}, duet::Pca{}};
   model.learn(duet::arm_mirroring());
   EXPECT_EQ(allocations_of_steps(model, {.smoothing = 4}), 0);

@@ -5,6 +5,7 @@
 #include <duet/model/interaction_model.hpp>
 #include <duet/reduce/pca.hpp>
 
+#include <support/projection_free_pca.hpp>
 #include <support/support.hpp>
 
 #include <numbers>
@@ -99,23 +100,10 @@ TEST(InteractionModelTest, RespondIsDeterministic) {
   EXPECT_EQ(a.respond(demo.user).frames, a.respond(demo.user).frames);
 }
 
-// A reducer without its own out-of-sample map: PCA that hides `project`.
-class ProjectionFreePca {
- public:
-  void fit(duet::FramesIn frames) { pca_.fit(frames); }
-  [[nodiscard]] const duet::Matrix& embedding() const { return pca_.embedding(); }
-  [[nodiscard]] duet::Index dimension() const noexcept { return pca_.dimension(); }
-  [[nodiscard]] duet::Index input_dimension() const noexcept { return pca_.input_dimension(); }
-
- private:
-  duet::Pca pca_;
-};
-static_assert(duet::Reducer<ProjectionFreePca> && !duet::OutOfSampleReducer<ProjectionFreePca>);
-
 TEST(InteractionModelTest, ReducersWithoutProjectionUseTheNeighborProjector) {
   const duet::Demonstration demo = duet::arm_mirroring();
-  duet::InteractionModel<ProjectionFreePca, duet::Windowed<duet::Linear>, duet::KnnExpander, duet::Pca>
-      model{ProjectionFreePca{}, duet::Windowed<duet::Linear>{{.window = 10}, duet::Linear{{.ridge = 1e-4}}},
+  duet::InteractionModel<support::ProjectionFreePca, duet::Windowed<duet::Linear>, duet::KnnExpander, duet::Pca>
+      model{support::ProjectionFreePca{}, duet::Windowed<duet::Linear>{{.window = 10}, duet::Linear{{.ridge = 1e-4}}},
             duet::KnnExpander{}, duet::Pca{}};
   model.learn(demo);
   const duet::Evaluation e = model.evaluate(demo);

@@ -21,6 +21,22 @@ namespace duet::detail {
 /// dynamic, so dimensions above this bound do not use it.
 inline constexpr int max_tree_dimension = 16;
 
+/// Offers a candidate to a sorted list of the `k` nearest so far (`count` of them filled):
+/// inserts it in ascending order of squared distance, dropping the farthest when full.
+/// Equal distances keep the earlier candidate first. Returns the new count.
+inline Index insert_nearest(Index candidate, Scalar squared_distance, Index k, Index count,
+                            Index* indices, Scalar* squared) noexcept {
+  if (count == k && !(squared_distance < squared[k - 1])) return count;
+  Index j = count < k ? count++ : k - 1;
+  for (; j > 0 && squared[j - 1] > squared_distance; --j) {
+    squared[j] = squared[j - 1];
+    indices[j] = indices[j - 1];
+  }
+  squared[j] = squared_distance;
+  indices[j] = candidate;
+  return count;
+}
+
 /// An immutable, exact k-nearest-neighbour index over the columns of a d×N matrix.
 ///
 /// Dimensions 1..16 use a nanoflann kd-tree whose dimension is a template argument, which
@@ -104,17 +120,8 @@ class KnnIndex {
       const Index d = points->rows();
       const Eigen::Map<const Vector> q(query, d);
       Index count = 0;
-      for (Index i = 0; i < points->cols(); ++i) {
-        const Scalar dist = (points->col(i) - q).squaredNorm();
-        if (count == k && !(dist < squared[k - 1])) continue;
-        Index j = count < k ? count++ : k - 1;
-        for (; j > 0 && squared[j - 1] > dist; --j) {
-          squared[j] = squared[j - 1];
-          indices[j] = indices[j - 1];
-        }
-        squared[j] = dist;
-        indices[j] = i;
-      }
+      for (Index i = 0; i < points->cols(); ++i)
+        count = insert_nearest(i, (points->col(i) - q).squaredNorm(), k, count, indices, squared);
     }
   };
 

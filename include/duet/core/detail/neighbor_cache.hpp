@@ -50,15 +50,8 @@ inline void search_near(const KnnIndex& index, const Scalar* query, Index k,
     Index count = 0;
     for (Index c = 0; c < cache.cached; ++c) {
       const Index i = cache.ids[c];
-      const Scalar dist = (points.col(i) - q).squaredNorm();
-      if (count == k && !(dist < cache.best_squared[k - 1])) continue;
-      Index j = count < k ? count++ : k - 1;
-      for (; j > 0 && cache.best_squared[j - 1] > dist; --j) {
-        cache.best_squared[j] = cache.best_squared[j - 1];
-        cache.best[j] = cache.best[j - 1];
-      }
-      cache.best_squared[j] = dist;
-      cache.best[j] = i;
+      count = insert_nearest(i, (points.col(i) - q).squaredNorm(), k, count, cache.best.data(),
+                             cache.best_squared.data());
     }
     // A relative margin guards the bound against rounding in the square roots.
     if (std::sqrt(cache.best_squared[k - 1]) + shift < cache.radius * (1.0 - 1e-12)) return;

@@ -14,12 +14,12 @@ namespace duet::detail {
 struct WeightScratch {
   Matrix delta;     ///< d×k: neighbour minus query
   Matrix factor;    ///< k×k: the Cholesky factor L of the regularised Gram matrix (lower part)
-  Vector u, s, rhs; ///< k-vectors
+  Vector u, s;      ///< k-vectors
   Vector residual;  ///< d-vector
 
   WeightScratch() = default;
   /// Sizes every buffer for points of dimension `d` and `k` neighbours.
-  WeightScratch(Index d, Index k) : delta(d, k), factor(k, k), u(k), s(k), rhs(k), residual(d) {}
+  WeightScratch(Index d, Index k) : delta(d, k), factor(k, k), u(k), s(k), residual(d) {}
 };
 
 /// Solves L·Lᵀ·x = b in place for the lower-triangular `factor` L (k×k).
