@@ -16,9 +16,21 @@ namespace duet {
 /// `fit(low, high)` keeps the responder's training points in a kd-tree over their
 /// low-dimensional coordinates. `expand(state, y, x)` finds the k nearest training points
 /// to `y`, computes reconstruction weights that sum to one and reproduce `y` from those
-/// neighbours (the regularised local Gram system of LLE, see Params), and writes
-/// x = Σ wⱼ·highⱼ, the same weights applied to the neighbours' frames (thesis 3.3). A query
-/// equal to a training point returns that point's frame.
+/// neighbours as closely as the regulariser allows (the regularised local Gram system of
+/// LLE), and writes x = Σ wⱼ·highⱼ, the same weights applied to the neighbours' frames
+/// (thesis 3.3). A query equal to a training point returns that point's frame.
+///
+/// @par The regulariser and refinement
+/// The weights solve (C + r·I)·u = 1, w = u / Σu, with C the neighbours' local Gram matrix
+/// and r = `regularization`·trace(C): scikit-learn's and Roweis & Saul's choice, with the same
+/// default 1e-3. The regulariser biases the reconstruction of y by O(r), so even points of a
+/// flat manifold come back only to about 1e-3 of the neighbourhood's size. `refinements`
+/// iterated-Tikhonov steps remove that bias where the neighbourhood spans the query (five
+/// steps reconstruct a noiseless linear manifold to about 1e-11). They are off by default
+/// because posture trajectories are noisy curves: a live query off the curve would be
+/// chased through the neighbourhood's noise directions. In duet's test of that case
+/// (tests/unit/expand/knn_expander_test.cpp) five refinements raise the worst expansion error
+/// by more than half.
 ///
 /// The search is exact and warm-started: the state caches the `Params::cache` nearest points
 /// to an earlier query and answers from them whenever a distance bound proves that no other
@@ -43,7 +55,7 @@ class KnnExpander {
   struct Params {
     Index k = 8;                  ///< neighbours per query, ≥ 1 and ≤ the training points
     Scalar regularization = 1e-3; ///< r = regularization·trace(C) added to the Gram diagonal, > 0
-    int refinements = 5;          ///< iterated-Tikhonov steps that remove the regulariser's bias, 0–16
+    int refinements = 0;          ///< iterated-Tikhonov steps that remove the regulariser's bias, 0–16
     Index cache = 32;             ///< candidates kept around the last query; 0 searches the tree every time
   };
 

@@ -27,7 +27,7 @@ duet::Vector weights_for(const duet::Matrix& points, const duet::Vector& q, int 
   const duet::Index k = points.cols();
   duet::detail::WeightScratch scratch(points.rows(), k);
   duet::Vector w(k);
-  duet::detail::reconstruction_weights(c.points, c.ids.data(), c.squared.data(), k, q,
+  duet::detail::reconstruction_weights(c.points, c.ids.data(), c.squared.data(), k, q.data(),
                                        regularization, refinements, scratch, w.data());
   return w;
 }
@@ -71,7 +71,7 @@ TEST(ReconstructionWeightsTest, ExactMatchGetsAllTheWeight) {
   std::vector<double> squared = {0.0, 1.0, 2.0, 3.0, 4.0};
   duet::detail::WeightScratch scratch(2, 5);
   duet::Vector w(5);
-  duet::detail::reconstruction_weights(p, ids.data(), squared.data(), 5, q, 1e-3, 3, scratch,
+  duet::detail::reconstruction_weights(p, ids.data(), squared.data(), 5, q.data(), 1e-3, 3, scratch,
                                        w.data());
   EXPECT_EQ(w[0], 1.0);
   EXPECT_EQ(w.tail(4).squaredNorm(), 0.0);

@@ -19,13 +19,14 @@ TEST(KnnExpanderTest, ExactOnTrainingPoints) {
 }
 
 TEST(KnnExpanderTest, ReconstructsALinearManifold) {
-  // high = A·low + b: the expansion of any point inside the data is A·y + b.
+  // high = A·low + b: the expansion of any point inside the data is A·y + b. Exactness
+  // needs the refinements that remove the regulariser's bias (off by default, see below).
   for (std::uint64_t seed : support::seeds) {
     const duet::Matrix low = support::normal(2, 500, seed);
     const duet::Matrix a = support::normal(9, 2, seed + 1);
     const duet::Vector b = support::normal(9, 1, seed + 2);
     const duet::Matrix high = (a * low).colwise() + b;
-    duet::KnnExpander expander;
+    duet::KnnExpander expander{{.refinements = 5}};
     expander.fit(low, high);
     auto state = expander.initial_state();
     const duet::Matrix queries = 0.8 * support::normal(2, 100, seed + 3);
@@ -41,7 +42,7 @@ TEST(KnnExpanderTest, ReconstructsALinearManifold) {
 TEST(KnnExpanderTest, WithoutRefinementTheRegulariserShows) {
   const duet::Matrix low = support::normal(2, 500, 3);
   const duet::Matrix high = 2.0 * low;
-  duet::KnnExpander expander{{.refinements = 0}};
+  duet::KnnExpander expander;  // refinements = 0 by default
   expander.fit(low, high);
   auto state = expander.initial_state();
   const duet::Vector q = (duet::Vector(2) << 0.3, -0.2).finished();
@@ -49,6 +50,38 @@ TEST(KnnExpanderTest, WithoutRefinementTheRegulariserShows) {
   expander.expand(state, q, x);
   EXPECT_GT((x - 2.0 * q).norm(), 1e-7);
   EXPECT_LT((x - 2.0 * q).norm(), 1e-2);
+}
+
+// Why refinement is off by default: a posture trajectory is a noisy curve, and a live query
+// lies off it. The expansion should be the posture of the nearby curve, not an extrapolation
+// through the neighbourhood's noise directions.
+TEST(KnnExpanderTest, DefaultStaysCloseToANoisyCurveForQueriesOffIt) {
+  const duet::Index n = 2000, d = 6;
+  duet::Matrix clean(d, n);
+  for (duet::Index t = 0; t < n; ++t)
+    for (duet::Index c = 0; c < d; ++c)
+      clean(c, t) = std::sin(0.007 * static_cast<double>(t * (c + 1)) + static_cast<double>(c));
+  const duet::Matrix low = clean + 0.002 * support::normal(d, n, 3);  // sensor noise
+  const duet::Matrix mix = support::normal(12, d, 4);
+  const duet::Matrix high = mix * clean;
+  const auto worst_error = [&](int refinements) {
+    duet::KnnExpander expander{{.refinements = refinements}};
+    expander.fit(low, high);
+    auto state = expander.initial_state();
+    duet::Vector x(12);
+    double worst = 0.0;
+    for (duet::Index t = 5; t < n - 5; t += 7) {
+      const duet::Vector on_curve = 0.5 * (clean.col(t) + clean.col(t + 1));
+      const duet::Vector query =
+          on_curve + 0.02 * support::normal(d, 1, 100 + static_cast<std::uint64_t>(t));
+      expander.expand(state, query, x);
+      worst = std::max(worst, (x - mix * on_curve).norm());
+    }
+    return worst;
+  };
+  const double plain = worst_error(0), refined = worst_error(5);
+  EXPECT_LT(plain, 0.3) << "refined " << refined;
+  EXPECT_GT(refined, 1.5 * plain) << "plain " << plain;
 }
 
 TEST(KnnExpanderTest, CacheDoesNotChangeAnswers) {

@@ -39,18 +39,24 @@ struct NeighborCache {
 /// the cached answer is the exact answer. Otherwise the tree is searched for the C nearest
 /// to q, which becomes the new anchor. The result equals the tree's, up to the order of
 /// points at exactly equal distance.
+/// @tparam Dim the point dimension, or 0 to read it from the index
 /// @rtsafe
-inline void search_near(const KnnIndex& index, const Scalar* query, Index k,
-                        NeighborCache& cache) noexcept {
-  const Index d = index.dimension();
-  const Eigen::Map<const Vector> q(query, d);
-  const Matrix& points = index.points();
+template <int Dim = 0>
+void search_near(const KnnIndex& index, const Scalar* query, Index k,
+                 NeighborCache& cache) noexcept {
+  const Index d = Dim > 0 ? Index{Dim} : index.dimension();
+  const Scalar* points = index.points().data();
+  const auto squared_distance = [&](const Scalar* a) noexcept {
+    Scalar sum = 0.0;
+    for (Index c = 0; c < d; ++c) sum += (a[c] - query[c]) * (a[c] - query[c]);
+    return sum;
+  };
   if (cache.cached > 0) {
-    const Scalar shift = (q - cache.anchor).norm();
+    const Scalar shift = std::sqrt(squared_distance(cache.anchor.data()));
     Index count = 0;
     for (Index c = 0; c < cache.cached; ++c) {
       const Index i = cache.ids[c];
-      count = insert_nearest(i, (points.col(i) - q).squaredNorm(), k, count, cache.best.data(),
+      count = insert_nearest(i, squared_distance(points + i * d), k, count, cache.best.data(),
                              cache.best_squared.data());
     }
     // A relative margin guards the bound against rounding in the square roots.
@@ -58,7 +64,7 @@ inline void search_near(const KnnIndex& index, const Scalar* query, Index k,
   }
   const Index capacity = std::min<Index>(cache.ids.size(), index.size());
   index.search(query, capacity, cache.ids.data(), cache.ids_squared.data());
-  cache.anchor = q;
+  cache.anchor = Eigen::Map<const Vector>(query, d);
   cache.cached = capacity;
   cache.radius = capacity < index.size() ? std::sqrt(cache.ids_squared[capacity - 1])
                                          : std::numeric_limits<Scalar>::infinity();

@@ -12,29 +12,115 @@ namespace duet::detail {
 
 /// Preallocated scratch for reconstruction_weights(); sized once for a dimension and k.
 struct WeightScratch {
-  Matrix delta;     ///< d×k: neighbour minus query
-  Matrix factor;    ///< k×k: the Cholesky factor L of the regularised Gram matrix (lower part)
-  Vector u, s;      ///< k-vectors
-  Vector residual;  ///< d-vector
+  Matrix delta;   ///< d×k: neighbour minus query
+  Matrix gram;    ///< k×k: the local Gram matrix C = ΔᵀΔ (lower triangle)
+  Matrix factor;  ///< k×k: the Cholesky factor L of C + r·I (strict lower triangle; 1/Lⱼⱼ on the diagonal)
+  Vector u, s;    ///< k-vectors
 
   WeightScratch() = default;
   /// Sizes every buffer for points of dimension `d` and `k` neighbours.
-  WeightScratch(Index d, Index k) : delta(d, k), factor(k, k), u(k), s(k), residual(d) {}
+  WeightScratch(Index d, Index k) : delta(d, k), gram(k, k), factor(k, k), u(k), s(k) {}
 };
 
-/// Solves L·Lᵀ·x = b in place for the lower-triangular `factor` L (k×k).
-inline void cholesky_solve(const Matrix& factor, Vector& x) noexcept {
-  const Index k = factor.rows();
-  const Scalar* l = factor.data();
-  for (Index i = 0; i < k; ++i) {  // L·y = b
-    Scalar v = x[i];
-    for (Index j = 0; j < i; ++j) v -= l[i + j * k] * x[j];
-    x[i] = v / l[i + i * k];
+/// Solves L·Lᵀ·x = b in place for the lower-triangular k×k factor L (column-major) whose
+/// diagonal holds the reciprocals 1/Lⱼⱼ, so the solve multiplies instead of divides.
+///
+/// Both substitutions run column by column: once xⱼ is known, its contribution is removed
+/// from every later entry at once. The updates are independent of each other, so the chain
+/// of dependent operations is one multiply-subtract per column rather than a dot product
+/// per row, which matters for latency at this size.
+inline void cholesky_solve(const Scalar* l, Index k, Scalar* x) noexcept {
+  for (Index j = 0; j < k; ++j) {  // L·y = b
+    const Scalar* column = l + j * k;
+    const Scalar xj = x[j] * column[j];
+    x[j] = xj;
+    for (Index i = j + 1; i < k; ++i) x[i] -= column[i] * xj;
   }
-  for (Index i = k - 1; i >= 0; --i) {  // Lᵀ·x = y
-    Scalar v = x[i];
-    for (Index j = i + 1; j < k; ++j) v -= l[j + i * k] * x[j];
-    x[i] = v / l[i + i * k];
+  for (Index j = k - 1; j >= 0; --j) {  // Lᵀ·x = y: column j of L is row j of Lᵀ
+    const Scalar* column = l + j * k;
+    Scalar v = x[j];
+    for (Index i = j + 1; i < k; ++i) v -= column[i] * x[i];
+    x[j] = v * column[j];
+  }
+}
+
+/// Fills `w.delta` with the neighbours minus the query and the lower triangle of `w.gram`
+/// with C = ΔᵀΔ; returns trace(C). `Dim` > 0 fixes the point dimension so its loops unroll.
+template <int Dim>
+Scalar local_gram(const Matrix& points, const Index* indices, Index k, const Scalar* query,
+                  WeightScratch& w) noexcept {
+  const Index d = Dim > 0 ? Index{Dim} : points.rows();
+  const Scalar* p = points.data();
+  Scalar* delta = w.delta.data();
+  for (Index j = 0; j < k; ++j) {
+    const Scalar* column = p + indices[j] * d;
+    for (Index c = 0; c < d; ++c) delta[c + j * d] = column[c] - query[c];
+  }
+  Scalar* g = w.gram.data();
+  Scalar trace = 0.0;
+  for (Index j = 0; j < k; ++j) {
+    const Scalar* dj = delta + j * d;
+    for (Index i = j; i < k; ++i) {
+      const Scalar* di = delta + i * d;
+      Scalar v = 0.0;
+      for (Index c = 0; c < d; ++c) v += di[c] * dj[c];
+      g[i + j * k] = v;
+    }
+    trace += g[j + j * k];
+  }
+  return trace;
+}
+
+/// Solves the regularised Gram system in `w.gram` (lower triangle, trace `trace`) for the
+/// weights, with `refinements` iterated-Tikhonov steps; see reconstruction_weights().
+inline void gram_weights(Index k, Scalar trace, Scalar regularization, int refinements,
+                         WeightScratch& w, Scalar* weights) noexcept {
+  const Scalar r = trace > 0.0 ? regularization * trace : regularization;
+  const Scalar* g = w.gram.data();
+  // Cholesky factorisation of C + r·I into the lower triangle of `factor`, keeping the
+  // reciprocal of each diagonal entry. Right-looking: each column, once scaled, updates the
+  // trailing lower triangle by independent multiply-subtracts.
+  Scalar* l = w.factor.data();
+  for (Index j = 0; j < k; ++j)
+    for (Index i = j; i < k; ++i) l[i + j * k] = g[i + j * k];
+  for (Index j = 0; j < k; ++j) l[j + j * k] += r;
+  for (Index j = 0; j < k; ++j) {
+    Scalar* column = l + j * k;
+    const Scalar inverse = 1.0 / std::sqrt(std::max(column[j], r));  // r > 0 keeps it finite
+    column[j] = inverse;
+    for (Index i = j + 1; i < k; ++i) column[i] *= inverse;
+    for (Index m = j + 1; m < k; ++m) {
+      const Scalar lm = column[m];
+      Scalar* target = l + m * k;
+      for (Index i = m; i < k; ++i) target[i] -= column[i] * lm;
+    }
+  }
+  Scalar* u = w.u.data();
+  for (Index j = 0; j < k; ++j) u[j] = 1.0;
+  cholesky_solve(l, k, u);
+  Scalar total = 0.0;
+  for (Index j = 0; j < k; ++j) total += u[j];
+  const Scalar scale = 1.0 / total;
+  for (Index j = 0; j < k; ++j) weights[j] = u[j] * scale;
+  // A refinement solves (C + r·I)·s = Δᵀ(Δw) = C·w, that is s = w − r·(C + r·I)⁻¹·w: one
+  // solve with the factor already at hand, then δ = (Σs / Σu)·u − s keeps Σw = 1.
+  Scalar* t = w.s.data();
+  for (int step = 0; step < refinements; ++step) {
+    for (Index j = 0; j < k; ++j) t[j] = weights[j];
+    cholesky_solve(l, k, t);
+    Scalar sum = 0.0;
+    for (Index j = 0; j < k; ++j) {
+      t[j] = weights[j] - r * t[j];  // now s
+      sum += t[j];
+    }
+    const Scalar mu = sum * scale;
+    Scalar change = 0.0;
+    for (Index j = 0; j < k; ++j) {
+      const Scalar delta_j = mu * u[j] - t[j];
+      weights[j] += delta_j;
+      change = std::max(change, std::abs(delta_j));
+    }
+    if (!(change > 1e-15)) break;  // converged to rounding (weights are O(1))
   }
 }
 
@@ -51,63 +137,32 @@ inline void cholesky_solve(const Matrix& factor, Vector& x) noexcept {
 /// regularisation): where q lies in the neighbours' affine hull the residual shrinks by a
 /// factor r/(σ² + r) per step in each direction of singular value σ, so the reconstruction
 /// becomes exact, while directions the neighbourhood does not span (σ² ≲ r) stay regularised.
-/// A query equal to neighbours (squared distance 0) gets equal weights on those neighbours.
+/// Refinement stops early once a step changes no weight by more than 1e-15. A query equal to
+/// neighbours (squared distance 0) gets equal weights on those neighbours.
 ///
-/// The k×k system is small (k = 8 by default), so it is factorised by a plain Cholesky
-/// decomposition (C + r·I is positive definite for r > 0) in loops that a compiler unrolls
-/// well; Eigen's general decompositions cost several times more at this size.
+/// Refinement makes reconstructions of clean manifolds exact, but on noisy trajectory data
+/// it also lets the weights chase a query's off-manifold part through the noise directions
+/// of the neighbourhood (see duet::KnnExpander::Params), so callers choose it explicitly.
 ///
+/// The system is small (k = 8 by default), so it is solved by a plain Cholesky
+/// decomposition (C + r·I is positive definite for r > 0) in loops over raw storage; `Dim`
+/// > 0 fixes the point dimension at compile time so the loops over it unroll. Eigen's
+/// general decompositions cost several times more at this size.
+///
+/// @tparam Dim the point dimension, or 0 to read it from `points`
 /// @rtsafe
-inline void reconstruction_weights(const Matrix& points, const Index* indices,
-                                   const Scalar* squared, Index k, FrameIn query,
-                                   Scalar regularization, int refinements, WeightScratch& w,
-                                   Scalar* weights) noexcept {
-  Eigen::Map<Vector> out(weights, k);
+template <int Dim = 0>
+void reconstruction_weights(const Matrix& points, const Index* indices, const Scalar* squared,
+                            Index k, const Scalar* query, Scalar regularization,
+                            int refinements, WeightScratch& w, Scalar* weights) noexcept {
   Index exact = 0;
   while (exact < k && squared[exact] == 0.0) ++exact;
   if (exact > 0) {
-    out.setZero();
-    out.head(exact).setConstant(1.0 / static_cast<Scalar>(exact));
+    for (Index j = 0; j < k; ++j) weights[j] = j < exact ? 1.0 / static_cast<Scalar>(exact) : 0.0;
     return;
   }
-  const Index d = points.rows();
-  for (Index j = 0; j < k; ++j) w.delta.col(j) = points.col(indices[j]) - query;
-  // Lower triangle of the Gram matrix C = ΔᵀΔ, and its trace.
-  Scalar* l = w.factor.data();
-  const Scalar* delta = w.delta.data();
-  Scalar trace = 0.0;
-  for (Index i = 0; i < k; ++i)
-    for (Index j = 0; j <= i; ++j) {
-      Scalar v = 0.0;
-      for (Index c = 0; c < d; ++c) v += delta[c + i * d] * delta[c + j * d];
-      l[i + j * k] = v;
-      if (i == j) trace += v;
-    }
-  const Scalar r = trace > 0.0 ? regularization * trace : regularization;
-  // In-place Cholesky factorisation of C + r·I.
-  for (Index j = 0; j < k; ++j) {
-    Scalar diagonal = l[j + j * k] + r;
-    for (Index c = 0; c < j; ++c) diagonal -= l[j + c * k] * l[j + c * k];
-    diagonal = std::sqrt(std::max(diagonal, r));  // r > 0 bounds it away from 0
-    l[j + j * k] = diagonal;
-    for (Index i = j + 1; i < k; ++i) {
-      Scalar v = l[i + j * k];
-      for (Index c = 0; c < j; ++c) v -= l[i + c * k] * l[j + c * k];
-      l[i + j * k] = v / diagonal;
-    }
-  }
-  w.u.setOnes();
-  cholesky_solve(w.factor, w.u);
-  const Scalar total = w.u.sum();
-  out = w.u / total;
-  for (int i = 0; i < refinements; ++i) {
-    w.residual.noalias() = w.delta * out;
-    if (!(w.residual.squaredNorm() > 0.0)) break;
-    w.s.noalias() = w.delta.transpose() * w.residual;
-    cholesky_solve(w.factor, w.s);
-    const Scalar mu = w.s.sum() / total;
-    out += mu * w.u - w.s;
-  }
+  const Scalar trace = local_gram<Dim>(points, indices, k, query, w);
+  gram_weights(k, trace, regularization, refinements, w, weights);
 }
 
 }  // namespace duet::detail

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <utility>
 
 namespace duet::detail {
 
@@ -60,6 +61,7 @@ class NeighborMap {
             " but there are only ", source.cols(), " training points (expected k <= ",
             source.cols(), ")");
     auto data = std::make_shared<Data>(Matrix(source), Matrix(target));
+    kernel_ = kernel_for(source.rows(), std::make_integer_sequence<int, max_tree_dimension>{});
     data_ = std::move(data);
     settings_ = settings;
   }
@@ -97,18 +99,36 @@ class NeighborMap {
   /// Writes the target frame for the source point `query`.
   /// @rtsafe
   void map(State& state, FrameIn query, FrameOut out) const noexcept {
-    const Index k = settings_.k;
-    if (settings_.cache == 0) state.cache.clear();
-    search_near(data_->index, query.data(), k, state.cache);
-    reconstruction_weights(data_->index.points(), state.cache.best.data(),
-                           state.cache.best_squared.data(), k, query, settings_.regularization,
-                           settings_.refinements, state.scratch, state.weights.data());
-    out.setZero();
-    for (Index j = 0; j < k; ++j)
-      out.noalias() += state.weights[j] * data_->target.col(state.cache.best[j]);
+    kernel_(*this, state, query, out);
   }
 
  private:
+  using Kernel = void (*)(const NeighborMap&, State&, FrameIn, FrameOut) noexcept;
+
+  // The query path with the source dimension fixed at compile time (0: read at run time),
+  // so the distance and Gram loops over it unroll.
+  template <int Dim>
+  static void map_with(const NeighborMap& self, State& state, FrameIn query,
+                       FrameOut out) noexcept {
+    const Index k = self.settings_.k;
+    if (self.settings_.cache == 0) state.cache.clear();
+    search_near<Dim>(self.data_->index, query.data(), k, state.cache);
+    reconstruction_weights<Dim>(self.data_->index.points(), state.cache.best.data(),
+                             state.cache.best_squared.data(), k, query.data(),
+                             self.settings_.regularization, self.settings_.refinements,
+                             state.scratch, state.weights.data());
+    out.setZero();
+    for (Index j = 0; j < k; ++j)
+      out.noalias() += state.weights[j] * self.data_->target.col(state.cache.best[j]);
+  }
+
+  template <int... Dims>
+  static Kernel kernel_for(Index dimension, std::integer_sequence<int, Dims...>) noexcept {
+    Kernel chosen = &map_with<0>;
+    ((dimension == Dims + 1 ? (chosen = &map_with<Dims + 1>, 0) : 0), ...);
+    return chosen;
+  }
+
   struct Data {
     Data(Matrix source, Matrix t) : index(std::move(source)), target(std::move(t)) {}
     KnnIndex index;
@@ -116,6 +136,7 @@ class NeighborMap {
   };
   std::shared_ptr<const Data> data_;
   NeighborMapSettings settings_{};
+  Kernel kernel_ = &map_with<0>;
 };
 
 }  // namespace duet::detail
