@@ -154,8 +154,11 @@ void BM_InteractionModel_Learn(benchmark::State& state) {
   state.SetComplexityN(state.range(0));
 }
 BENCHMARK(BM_InteractionModel_Learn)
-    ->RangeMultiplier(2)
-    ->Range(1250, 20000)
+    ->Arg(1250)
+    ->Arg(2500)
+    ->Arg(5000)
+    ->Arg(10000)
+    ->Arg(20000)
     ->Unit(benchmark::kMillisecond)
     ->Complexity();
 
