@@ -85,9 +85,10 @@ inline void require_recording(const Recording& r, const char* where, const char*
 /// same frame count, and all demonstrations must agree on the user's and on the responder's
 /// channel count.
 /// @param demos the demonstrations to check
+/// @param where the operation named at the start of the message
 /// @throws duet::InvalidArgument naming the demonstration and the problem
-inline void validate(std::span<const Demonstration> demos) {
-  constexpr const char* where = "InteractionModel::learn";
+inline void validate(std::span<const Demonstration> demos,
+                     const char* where = "InteractionModel::learn") {
   detail::require(!demos.empty(), where, "no demonstrations (expected at least one)");
   for (std::size_t i = 0; i < demos.size(); ++i) {
     const Demonstration& d = demos[i];

@@ -158,9 +158,9 @@ class InteractionModel {
     expander_ = std::move(expander);
     user_projector_ = std::move(user_projector);
     responder_projector_ = std::move(responder_projector);
-    rest_pose_ = demos[0].responder.frames.col(0);
-    responder_template_ = demos[0].responder;
-    responder_template_.frames.resize(0, 0);
+    const Recording& first = demos[0].responder;
+    rest_pose_ = first.frames.col(0);
+    responder_template_ = Recording{Matrix(), first.frame_period, first.channels, first.layout};
     learned_ = true;
   }
 
@@ -173,6 +173,9 @@ class InteractionModel {
   }
 
   /// @brief Replays a whole user recording offline through a fresh session.
+  ///
+  /// Frames with NaN or Inf are treated as the session treats them: the previous output is
+  /// repeated.
   /// @param user the user's frames (user_dimension() channels)
   /// @param params the session's settings
   /// @return the responder's frames, with the user's frame period and the responder's
@@ -189,7 +192,7 @@ class InteractionModel {
   /// @throws duet::InvalidArgument if the demonstration does not fit the model
   [[nodiscard]] Evaluation evaluate(const Demonstration& demo,
                                     const SessionParams& params = {}) const {
-    validate(std::span<const Demonstration>(&demo, 1));
+    validate(std::span<const Demonstration>(&demo, 1), "InteractionModel::evaluate");
     detail::require(demo.responder.dimension() == responder_dimension(),
                     "InteractionModel::evaluate", "responder recording has ",
                     demo.responder.dimension(), " channels (expected ", responder_dimension(),
@@ -263,7 +266,8 @@ class InteractionModel {
   std::pair<Matrix, Recording> replay(const Recording& user, const SessionParams& params) const {
     detail::require(learned_, "InteractionModel::respond",
                     "the model has not learned (call learn first)");
-    detail::require_recording(user, "InteractionModel::respond", "user recording");
+    detail::require(user.size() > 0, "InteractionModel::respond",
+                    "user recording is empty (expected at least one frame)");
     detail::require(user.dimension() == user_dimension(), "InteractionModel::respond",
                     "user recording has ", user.dimension(), " channels (expected ",
                     user_dimension(), ")");

@@ -147,6 +147,20 @@ TEST(InteractionModelTest, RejectsRecordingsThatDoNotFit) {
   narrow.channels.resize(23);
   EXPECT_TRUE(support::throws_with([&] { (void)model.respond(narrow); },
                                    {"user recording has 23 channels (expected 24)"}));
+  duet::Demonstration short_responder = duet::arm_mirroring();
+  short_responder.responder.frames.conservativeResize(Eigen::NoChange, 200);
+  EXPECT_TRUE(support::throws_with([&] { (void)model.evaluate(short_responder); },
+                                   {"InteractionModel::evaluate", "240 user frames and 200 responder frames"}));
+}
+
+TEST(InteractionModelTest, RespondHoldsTheLastOutputOverInvalidFrames) {
+  Model model = make_model();
+  model.learn(duet::arm_mirroring());
+  duet::Recording user = duet::arm_mirroring({.seed = 8}).user;
+  user.frames.col(120).setConstant(std::nan(""));
+  const duet::Recording response = model.respond(user);
+  EXPECT_EQ(response.frames.col(120), response.frames.col(119));
+  EXPECT_TRUE(response.frames.allFinite());
 }
 
 }  // namespace
