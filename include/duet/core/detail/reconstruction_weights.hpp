@@ -13,13 +13,13 @@ namespace duet::detail {
 /// Preallocated scratch for reconstruction_weights(); sized once for a dimension and k.
 struct WeightScratch {
   Matrix delta;   ///< d×k: neighbour minus query
-  Matrix gram;    ///< k×k: the local Gram matrix C = ΔᵀΔ (lower triangle)
-  Matrix factor;  ///< k×k: the Cholesky factor L of C + r·I (strict lower triangle; 1/Lⱼⱼ on the diagonal)
+  Matrix factor;  ///< k×k lower triangle: first C = ΔᵀΔ, then in place the Cholesky factor
+                  ///< L of C + r·I with 1/Lⱼⱼ on the diagonal
   Vector u, s;    ///< k-vectors
 
   WeightScratch() = default;
   /// Sizes every buffer for points of dimension `d` and `k` neighbours.
-  WeightScratch(Index d, Index k) : delta(d, k), gram(k, k), factor(k, k), u(k), s(k) {}
+  WeightScratch(Index d, Index k) : delta(d, k), factor(k, k), u(k), s(k) {}
 };
 
 /// Solves L·Lᵀ·x = b in place for the lower-triangular k×k factor L (column-major) whose
@@ -44,7 +44,7 @@ inline void cholesky_solve(const Scalar* l, Index k, Scalar* x) noexcept {
   }
 }
 
-/// Fills `w.delta` with the neighbours minus the query and the lower triangle of `w.gram`
+/// Fills `w.delta` with the neighbours minus the query and the lower triangle of `w.factor`
 /// with C = ΔᵀΔ; returns trace(C). `Dim` > 0 fixes the point dimension so its loops unroll.
 template <int Dim>
 Scalar local_gram(const Matrix& points, const Index* indices, Index k, const Scalar* query,
@@ -56,7 +56,7 @@ Scalar local_gram(const Matrix& points, const Index* indices, Index k, const Sca
     const Scalar* column = p + indices[j] * d;
     for (Index c = 0; c < d; ++c) delta[c + j * d] = column[c] - query[c];
   }
-  Scalar* g = w.gram.data();
+  Scalar* g = w.factor.data();
   Scalar trace = 0.0;
   for (Index j = 0; j < k; ++j) {
     const Scalar* dj = delta + j * d;
@@ -71,18 +71,16 @@ Scalar local_gram(const Matrix& points, const Index* indices, Index k, const Sca
   return trace;
 }
 
-/// Solves the regularised Gram system in `w.gram` (lower triangle, trace `trace`) for the
-/// weights, with `refinements` iterated-Tikhonov steps; see reconstruction_weights().
+/// Solves the regularised Gram system whose matrix C local_gram() left in the lower triangle
+/// of `w.factor` (trace `trace`) for the weights, with `refinements` iterated-Tikhonov steps;
+/// see reconstruction_weights(). The refinements need only the factor, not C itself.
 inline void gram_weights(Index k, Scalar trace, Scalar regularization, int refinements,
                          WeightScratch& w, Scalar* weights) noexcept {
   const Scalar r = trace > 0.0 ? regularization * trace : regularization;
-  const Scalar* g = w.gram.data();
-  // Cholesky factorisation of C + r·I into the lower triangle of `factor`, keeping the
-  // reciprocal of each diagonal entry. Right-looking: each column, once scaled, updates the
-  // trailing lower triangle by independent multiply-subtracts.
+  // Cholesky factorisation of C + r·I in place, keeping the reciprocal of each diagonal
+  // entry. Right-looking: each column, once scaled, updates the trailing lower triangle by
+  // independent multiply-subtracts.
   Scalar* l = w.factor.data();
-  for (Index j = 0; j < k; ++j)
-    for (Index i = j; i < k; ++i) l[i + j * k] = g[i + j * k];
   for (Index j = 0; j < k; ++j) l[j + j * k] += r;
   for (Index j = 0; j < k; ++j) {
     Scalar* column = l + j * k;

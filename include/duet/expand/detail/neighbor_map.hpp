@@ -114,9 +114,9 @@ class NeighborMap {
     if (self.settings_.cache == 0) state.cache.clear();
     search_near<Dim>(self.data_->index, query.data(), k, state.cache);
     reconstruction_weights<Dim>(self.data_->index.points(), state.cache.best.data(),
-                             state.cache.best_squared.data(), k, query.data(),
-                             self.settings_.regularization, self.settings_.refinements,
-                             state.scratch, state.weights.data());
+                                state.cache.best_squared.data(), k, query.data(),
+                                self.settings_.regularization, self.settings_.refinements,
+                                state.scratch, state.weights.data());
     out.setZero();
     for (Index j = 0; j < k; ++j)
       out.noalias() += state.weights[j] * self.data_->target.col(state.cache.best[j]);
