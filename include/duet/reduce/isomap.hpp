@@ -6,6 +6,7 @@
 
 #include <duet/core/concepts.hpp>
 #include <duet/core/detail/parallel.hpp>
+#include <duet/core/detail/signs.hpp>
 #include <duet/core/error.hpp>
 #include <duet/core/progress.hpp>
 #include <duet/core/random.hpp>
@@ -373,17 +374,6 @@ inline std::pair<Vector, Matrix> mds_eigenpairs(const Matrix& squared, Index cou
   return {eigs.eigenvalues(), eigs.eigenvectors()};
 }
 
-/// Flips each row of `y` so that its entry of largest magnitude (the first, among equals)
-/// is positive.
-inline void fix_row_signs(Matrix& y) {
-  for (Index r = 0; r < y.rows(); ++r) {
-    Index largest = 0;
-    for (Index c = 1; c < y.cols(); ++c)
-      if (std::abs(y(r, c)) > std::abs(y(r, largest))) largest = c;
-    if (y(r, largest) < 0.0) y.row(r) *= -1.0;
-  }
-}
-
 /// `count` landmarks by MaxMin (farthest-point) selection in the input space: the first is
 /// drawn uniformly with `seed`, each next one is the frame farthest (Euclidean) from all
 /// chosen so far, the lowest index among equals.
@@ -632,7 +622,7 @@ class Isomap {
     const detail::AdjacencyGraph graph = detail::undirected_graph(knn);
     Fitted fitted = params_.landmarks == 0 ? fit_exact(graph, workers)
                                            : fit_landmarks(frames, graph, workers);
-    detail::fix_row_signs(fitted.embedding);
+    for (Index r = 0; r < fitted.embedding.rows(); ++r) detail::fix_sign(fitted.embedding.row(r));
     // Commit only after everything succeeded.
     embedding_ = std::move(fitted.embedding);
     eigenvalues_ = std::move(fitted.eigenvalues);

@@ -5,6 +5,7 @@
 
 #include <duet/core/concepts.hpp>
 #include <duet/core/detail/parallel.hpp>
+#include <duet/core/detail/signs.hpp>
 #include <duet/core/detail/reconstruction_weights.hpp>
 #include <duet/core/error.hpp>
 #include <duet/core/types.hpp>
@@ -552,10 +553,7 @@ inline void Lle::fit(FramesIn frames) {
     // Remove the rounding-level constant part and renormalise, then fix the sign.
     row.array() -= row.mean();
     row /= row.norm();
-    Index largest = 0;
-    for (Index c = 1; c < n; ++c)
-      if (std::abs(row[c]) > std::abs(row[largest])) largest = c;
-    if (row[largest] < 0.0) row *= -1.0;
+    detail::fix_sign(row);
     // The eigenvalue as the reconstruction cost |(I − W)·y|² of the row.
     for (Index i = 0; i < n; ++i) {
       Scalar v = row[i];

@@ -4,6 +4,7 @@
 /// @brief duet::Pca: principal component analysis, the thesis's posture space.
 
 #include <duet/core/concepts.hpp>
+#include <duet/core/detail/signs.hpp>
 #include <duet/core/error.hpp>
 #include <duet/core/recording.hpp>
 
@@ -100,12 +101,7 @@ class Pca {
       while (kept < channels && cumulative < params_.variance - 1e-12) cumulative += ratios[kept++];
     }
     Matrix components = vectors.leftCols(kept);
-    for (Index j = 0; j < kept; ++j) {
-      Index largest = 0;
-      for (Index c = 1; c < channels; ++c)
-        if (std::abs(components(c, j)) > std::abs(components(largest, j))) largest = c;
-      if (components(largest, j) < 0.0) components.col(j) *= -1.0;
-    }
+    for (Index j = 0; j < kept; ++j) detail::fix_sign(components.col(j));
     // Commit only after everything succeeded.
     embedding_ = components.transpose() * centred;
     mean_ = std::move(mean);

@@ -10,7 +10,6 @@
 #include <duet/core/recording.hpp>
 
 #include <cmath>
-#include <memory>
 #include <vector>
 
 namespace duet::detail {
@@ -50,7 +49,7 @@ inline void require_manifold_input(FramesIn frames, Index k, Index dimension,
 inline NeighborGraph neighbor_graph(FramesIn frames, Index k, const char* where,
                                     Index workers = 1) {
   const Index n = frames.cols();
-  const auto index = std::make_shared<const KnnIndex>(Matrix(frames));
+  const KnnIndex index{Matrix(frames)};
   NeighborGraph graph{IndexMatrix(k, n), Matrix(k, n)};
   std::vector<Index> duplicate(static_cast<std::size_t>(workers), -1);
   std::vector<Index> duplicate_of(static_cast<std::size_t>(workers), -1);
@@ -58,7 +57,7 @@ inline NeighborGraph neighbor_graph(FramesIn frames, Index k, const char* where,
     std::vector<Index> idx(static_cast<std::size_t>(k + 1));
     std::vector<Scalar> sq(static_cast<std::size_t>(k + 1));
     for (Index i = begin; i < end; ++i) {
-      index->search(index->points().col(i).data(), k + 1, idx.data(), sq.data());
+      index.search(index.points().col(i).data(), k + 1, idx.data(), sq.data());
       // Drop the point itself; with ties it need not come first.
       Index out = 0;
       for (Index j = 0; j <= k && out < k; ++j) {
