@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <span>
+#include <vector>
 
 namespace duet {
 
@@ -27,14 +28,23 @@ namespace duet {
 /// The mapper has no memory: each output depends on the current input only (wrap it in
 /// duet::Windowed to give it a history).
 ///
+/// With a `ridge_grid`, λ is chosen by grouped cross-validation: each sequence (one
+/// demonstration, or one person's recording) is held out in turn, the map is fitted on the
+/// others for every λ in the grid, and the λ with the smallest total squared error on the
+/// held-out frames wins (ties: the larger λ); the final fit uses all sequences. Holding out
+/// whole sequences, not frames, matters: neighbouring frames of one take are nearly equal, so
+/// frame-level folds reward memorising a take. Needs at least two sequences.
+///
 /// @par Complexity
-/// fit: O(T·p²) for T frames of p inputs. step: O(p·q), no allocation.
+/// fit: O(T·p²) for T frames of p inputs, plus O(S·G·p³) for S sequences and G grid values
+/// when cross-validating. step: O(p·q), no allocation.
 /// @ingroup mappers
 class Linear {
  public:
   /// @brief Settings; all fields have valid defaults.
   struct Params {
-    double ridge = 0.0;  ///< ridge penalty λ per frame, ≥ 0
+    double ridge = 0.0;              ///< ridge penalty λ per frame, ≥ 0 (unused with a grid)
+    std::vector<double> ridge_grid{};  ///< candidate λ > 0 for grouped cross-validation; empty = off
   };
   /// @brief A linear map has no per-stream state.
   struct State {};
@@ -46,20 +56,38 @@ class Linear {
   explicit Linear(const Params& params) : params_(params) {
     detail::require(std::isfinite(params.ridge) && params.ridge >= 0.0, "Linear::Linear",
                     "Params::ridge is ", params.ridge, " (expected a finite value >= 0)");
+    for (std::size_t i = 0; i < params.ridge_grid.size(); ++i)
+      detail::require(std::isfinite(params.ridge_grid[i]) && params.ridge_grid[i] > 0.0,
+                      "Linear::Linear", "Params::ridge_grid[", i, "] is ", params.ridge_grid[i],
+                      " (expected a finite value > 0)");
   }
 
-  /// @brief Fits W and b on all frames of all sequences.
+  /// @brief Fits W and b on all frames of all sequences (choosing λ first, with a grid).
   /// @param inputs p×Tᵢ input sequences
   /// @param outputs q×Tᵢ output sequences, matching the inputs frame for frame
-  /// @throws duet::InvalidArgument for empty, mismatched or non-finite sequences
+  /// @throws duet::InvalidArgument for empty, mismatched or non-finite sequences, or a grid
+  ///         with fewer than two sequences
   void fit(std::span<const Matrix> inputs, std::span<const Matrix> outputs) {
     detail::require_sequences(inputs, outputs, "Linear::fit");
+    double ridge = params_.ridge;
+    std::vector<double> errors;
+    if (!params_.ridge_grid.empty()) {
+      detail::require(inputs.size() >= 2, "Linear::fit", "Params::ridge_grid needs at least 2 ",
+                      "sequences to hold out in turn (got ", inputs.size(), ")");
+      errors = cross_validate(inputs, outputs);
+      std::size_t best = 0;
+      for (std::size_t g = 1; g < errors.size(); ++g)
+        if (errors[g] < errors[best] ||
+            (errors[g] == errors[best] && params_.ridge_grid[g] > params_.ridge_grid[best]))
+          best = g;
+      ridge = params_.ridge_grid[best];
+    }
     const Matrix x = detail::concatenate(inputs);
     const Matrix y = detail::concatenate(outputs);
     const Index p = x.rows();
     Matrix weights;
     Vector bias;
-    if (params_.ridge == 0.0) {
+    if (ridge == 0.0) {
       Matrix design(x.cols(), p + 1);
       design.leftCols(p) = x.transpose();
       design.col(p).setOnes();
@@ -68,20 +96,16 @@ class Linear {
       weights = solution.topRows(p).transpose();
       bias = solution.row(p).transpose();
     } else {
+      // Centred first, so that Σxxᵀ − n·x̄x̄ᵀ does not cancel when the means are large.
       const Vector x_mean = x.rowwise().mean();
       const Vector y_mean = y.rowwise().mean();
-      const Matrix xc = x.colwise() - x_mean;
-      const Matrix yc = y.colwise() - y_mean;
-      Matrix normal = xc * xc.transpose();
-      normal.diagonal().array() += params_.ridge * static_cast<double>(x.cols());
-      Eigen::LDLT<Matrix> solver(normal);
-      detail::require<NumericalError>(solver.info() == Eigen::Success, "Linear::fit",
-                                      "the ridge normal equations could not be factorised");
-      weights = solver.solve(xc * yc.transpose()).transpose();
-      bias = y_mean - weights * x_mean;
+      solve_ridge(moments(x.colwise() - x_mean, y.colwise() - y_mean), ridge, weights, bias);
+      bias += y_mean - weights * x_mean;
     }
     weights_ = std::move(weights);
     bias_ = std::move(bias);
+    ridge_ = ridge;
+    validation_errors_ = std::move(errors);
   }
 
   /// @return an empty state.
@@ -109,11 +133,84 @@ class Linear {
   [[nodiscard]] const Vector& bias() const noexcept { return bias_; }
   /// @return the settings.
   [[nodiscard]] const Params& params() const noexcept { return params_; }
+  /// @return the λ of the last fit: Params::ridge, or the grid's winner.
+  [[nodiscard]] double ridge() const noexcept { return ridge_; }
+  /// @return the held-out total squared error of every grid value in the last fit, in the
+  ///         grid's order (empty without a grid).
+  [[nodiscard]] const std::vector<double>& validation_errors() const noexcept {
+    return validation_errors_;
+  }
 
  private:
+  // Sums over frames: count, Σx, Σy, Σxxᵀ, Σxyᵀ. Sequences' moments add and subtract.
+  struct Moments {
+    double n = 0.0;
+    Vector sx, sy;
+    Matrix sxx, sxy;
+  };
+
+  static Moments moments(const Matrix& x, const Matrix& y) {  // x: p×n, y: q×n
+    Moments m{static_cast<double>(x.cols()), x.rowwise().sum(), y.rowwise().sum(),
+              Matrix::Zero(x.rows(), x.rows()), Matrix()};
+    m.sxx.selfadjointView<Eigen::Lower>().rankUpdate(x);
+    m.sxx.triangularView<Eigen::StrictlyUpper>() = m.sxx.transpose();
+    m.sxy.noalias() = x * y.transpose();
+    return m;
+  }
+
+  // Minimises Σ‖y − W·x − b‖² + λ·n·‖W‖² from the moments.
+  static void solve_ridge(const Moments& m, double ridge, Matrix& weights, Vector& bias) {
+    const Vector x_mean = m.sx / m.n, y_mean = m.sy / m.n;
+    Matrix normal = m.sxx - m.n * x_mean * x_mean.transpose();
+    normal.diagonal().array() += ridge * m.n;
+    Eigen::LDLT<Matrix> solver(normal);
+    detail::require<NumericalError>(solver.info() == Eigen::Success, "Linear::fit",
+                                    "the ridge normal equations could not be factorised");
+    const Matrix cross = m.sxy - m.n * x_mean * y_mean.transpose();
+    weights = solver.solve(cross).transpose();
+    bias = y_mean - weights * x_mean;
+  }
+
+  // Total held-out squared error of every grid value, holding out one sequence at a time.
+  std::vector<double> cross_validate(std::span<const Matrix> inputs,
+                                     std::span<const Matrix> outputs) const {
+    // Every sequence shifted by the overall means, so the moments do not cancel.
+    const Vector x_shift = detail::concatenate(inputs).rowwise().mean();
+    const Vector y_shift = detail::concatenate(outputs).rowwise().mean();
+    std::vector<Matrix> xs, ys;
+    std::vector<Moments> each;
+    Moments all{0.0, Vector::Zero(inputs[0].rows()), Vector::Zero(outputs[0].rows()),
+                Matrix::Zero(inputs[0].rows(), inputs[0].rows()),
+                Matrix::Zero(inputs[0].rows(), outputs[0].rows())};
+    for (std::size_t i = 0; i < inputs.size(); ++i) {
+      xs.push_back(inputs[i].colwise() - x_shift);
+      ys.push_back(outputs[i].colwise() - y_shift);
+      each.push_back(moments(xs.back(), ys.back()));
+      all.n += each.back().n;
+      all.sx += each.back().sx;
+      all.sy += each.back().sy;
+      all.sxx += each.back().sxx;
+      all.sxy += each.back().sxy;
+    }
+    std::vector<double> errors(params_.ridge_grid.size(), 0.0);
+    Matrix weights;
+    Vector bias;
+    for (std::size_t i = 0; i < inputs.size(); ++i) {
+      const Moments rest{all.n - each[i].n, all.sx - each[i].sx, all.sy - each[i].sy,
+                         all.sxx - each[i].sxx, all.sxy - each[i].sxy};
+      for (std::size_t g = 0; g < errors.size(); ++g) {
+        solve_ridge(rest, params_.ridge_grid[g], weights, bias);
+        errors[g] += ((weights * xs[i]).colwise() + bias - ys[i]).squaredNorm();
+      }
+    }
+    return errors;
+  }
+
   Params params_{};
   Matrix weights_;
   Vector bias_;
+  double ridge_ = 0.0;
+  std::vector<double> validation_errors_;
 };
 
 static_assert(Mapper<Linear>);

@@ -58,3 +58,57 @@ TEST(LinearTest, RejectsBadInput) {
 }
 
 }  // namespace
+
+namespace {
+
+// Two sequences per "person": a map y = W·x + noise whose noise makes small λ overfit when
+// inputs are many and frames few; grouped cross-validation picks a λ whose held-out error is
+// the grid's smallest, and the final fit equals a plain ridge fit with that λ.
+TEST(LinearTest, GroupedCrossValidationPicksTheBestHeldOutRidge) {
+  const duet::Matrix w = support::normal(2, 30, 41);
+  std::vector<duet::Matrix> in, out;
+  for (std::uint64_t s = 0; s < 4; ++s) {
+    in.push_back(support::normal(30, 40, 50 + s));
+    out.push_back(w * in.back() + 3.0 * support::normal(2, 40, 60 + s));
+  }
+  const std::vector<double> grid = {1e-6, 1e-3, 1e-1, 1.0, 10.0, 1e3};
+  duet::Linear cv{{.ridge_grid = grid}};
+  cv.fit(in, out);
+  ASSERT_EQ(cv.validation_errors().size(), grid.size());
+  // Recompute every fold by brute force: fit plain ridge on three sequences, score the fourth.
+  std::vector<double> errors(grid.size(), 0.0);
+  for (std::size_t held = 0; held < in.size(); ++held) {
+    std::vector<duet::Matrix> xi, yi;
+    for (std::size_t i = 0; i < in.size(); ++i)
+      if (i != held) {
+        xi.push_back(in[i]);
+        yi.push_back(out[i]);
+      }
+    for (std::size_t g = 0; g < grid.size(); ++g) {
+      duet::Linear ridge{{.ridge = grid[g]}};
+      ridge.fit(xi, yi);
+      errors[g] += ((ridge.weights() * in[held]).colwise() + ridge.bias() - out[held]).squaredNorm();
+    }
+  }
+  for (std::size_t g = 0; g < grid.size(); ++g)
+    EXPECT_NEAR(cv.validation_errors()[g], errors[g], 1e-8 * errors[g]);
+  const auto best = std::min_element(errors.begin(), errors.end()) - errors.begin();
+  EXPECT_EQ(cv.ridge(), grid[static_cast<std::size_t>(best)]);
+  // 30 noisy inputs from 120 frames: neither extreme of the grid should win.
+  EXPECT_GT(cv.ridge(), 1e-6);
+  EXPECT_LT(cv.ridge(), 1e3);
+  duet::Linear plain{{.ridge = cv.ridge()}};
+  plain.fit(in, out);
+  EXPECT_MATRIX_NEAR(cv.weights(), plain.weights(), 0.0, 1e-12);
+  EXPECT_MATRIX_NEAR(cv.bias(), plain.bias(), 0.0, 1e-12);
+}
+
+TEST(LinearTest, RidgeGridNeedsPositiveValuesAndTwoSequences) {
+  EXPECT_TRUE(support::throws_with([] { duet::Linear{{.ridge_grid = {1.0, 0.0}}}; },
+                                   {"Params::ridge_grid[1] is 0", "expected a finite value > 0"}));
+  const std::vector<duet::Matrix> one = {support::normal(2, 10, 1)};
+  EXPECT_TRUE(support::throws_with([&] { duet::Linear{{.ridge_grid = {1.0}}}.fit(one, one); },
+                                   {"at least 2 sequences"}));
+}
+
+}  // namespace
