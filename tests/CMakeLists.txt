@@ -23,11 +23,13 @@ add_executable(duet_unit_tests
   unit/reduce/peer_reference_test.cpp
   unit/reduce/neighborhood_test.cpp
   unit/expand/knn_expander_test.cpp
+  unit/expand/linear_expander_test.cpp
   unit/map/linear_test.cpp
   unit/map/windowed_test.cpp
   unit/model/interaction_model_test.cpp
   unit/model/session_test.cpp
   unit/model/nonlinear_model_test.cpp
+  unit/model/baselines_test.cpp
   unit/data/data_test.cpp)
 target_include_directories(duet_unit_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(duet_unit_tests PRIVATE duet::duet duet_warnings GTest::gtest_main)

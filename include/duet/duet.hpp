@@ -12,9 +12,11 @@
 #include <duet/data/arm_mirroring.hpp>
 #include <duet/data/manifolds.hpp>
 #include <duet/expand/knn_expander.hpp>
+#include <duet/expand/linear_expander.hpp>
 #include <duet/expand/neighbor_projector.hpp>
 #include <duet/map/linear.hpp>
 #include <duet/map/windowed.hpp>
+#include <duet/model/baselines.hpp>
 #include <duet/model/evaluation.hpp>
 #include <duet/model/interaction_model.hpp>
 #include <duet/model/session.hpp>

@@ -87,6 +87,7 @@ static_assert(!duet::Mapper<archetype::MapperWrongInitialState>);
 // The library's own models.
 static_assert(duet::OutOfSampleReducer<duet::Pca>);
 static_assert(duet::Expander<duet::KnnExpander>);
+static_assert(duet::Expander<duet::LinearExpander>);
 static_assert(!duet::Expander<duet::NeighborProjector>);  // a projector, not an expander
 static_assert(duet::Mapper<duet::Linear>);
 static_assert(duet::Mapper<duet::Windowed<duet::Linear>>);
