@@ -30,8 +30,17 @@ add_executable(duet_unit_tests
   unit/model/session_test.cpp
   unit/model/nonlinear_model_test.cpp
   unit/model/baselines_test.cpp
-  unit/data/data_test.cpp)
+  unit/data/data_test.cpp
+  unit/data/scenarios_test.cpp
+  unit/robot/nao_test.cpp
+  unit/io/hhi_test.cpp
+  unit/filter/body_frame_test.cpp)
 target_include_directories(duet_unit_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+# Every translation unit agrees on EIGEN_RUNTIME_NO_MALLOC (an ODR matter): tests of
+# allocation-free steps switch Eigen's malloc check on around them; elsewhere it stays off.
+# DUET_DATA_DEFAULT is where tests look for the reference data when DUET_DATA is not set.
+target_compile_definitions(duet_unit_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC
+                           DUET_DATA_DEFAULT="${DUET_DATA_DEFAULT}")
 target_link_libraries(duet_unit_tests PRIVATE duet::duet duet_warnings GTest::gtest_main)
 gtest_discover_tests(duet_unit_tests DISCOVERY_TIMEOUT 60)
 

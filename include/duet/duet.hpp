@@ -10,8 +10,12 @@
 #include <duet/core/recording.hpp>
 #include <duet/core/types.hpp>
 #include <duet/data/arm_mirroring.hpp>
+#include <duet/data/defense.hpp>
 #include <duet/data/manifolds.hpp>
+#include <duet/data/yoga.hpp>
 #include <duet/expand/knn_expander.hpp>
+#include <duet/filter/body_frame.hpp>
+#include <duet/io/hhi.hpp>
 #include <duet/expand/linear_expander.hpp>
 #include <duet/expand/neighbor_projector.hpp>
 #include <duet/map/linear.hpp>
@@ -26,4 +30,5 @@
 #include <duet/reduce/neighborhood_choice.hpp>
 #include <duet/reduce/pca.hpp>
 #include <duet/reduce/quality.hpp>
+#include <duet/robot/nao.hpp>
 #include <duet/version.hpp>
