@@ -26,6 +26,9 @@ add_executable(duet_unit_tests
   unit/expand/linear_expander_test.cpp
   unit/map/linear_test.cpp
   unit/map/windowed_test.cpp
+  unit/map/optimizers_test.cpp
+  unit/map/mlp_test.cpp
+  unit/map/esn_test.cpp
   unit/model/interaction_model_test.cpp
   unit/model/session_test.cpp
   unit/model/nonlinear_model_test.cpp

@@ -18,7 +18,9 @@
 #include <duet/io/hhi.hpp>
 #include <duet/expand/linear_expander.hpp>
 #include <duet/expand/neighbor_projector.hpp>
+#include <duet/map/esn.hpp>
 #include <duet/map/linear.hpp>
+#include <duet/map/mlp.hpp>
 #include <duet/map/windowed.hpp>
 #include <duet/model/baselines.hpp>
 #include <duet/model/evaluation.hpp>

@@ -91,6 +91,10 @@ static_assert(duet::Expander<duet::LinearExpander>);
 static_assert(!duet::Expander<duet::NeighborProjector>);  // a projector, not an expander
 static_assert(duet::Mapper<duet::Linear>);
 static_assert(duet::Mapper<duet::Windowed<duet::Linear>>);
+static_assert(duet::Mapper<duet::Mlp>);
+static_assert(duet::Mapper<duet::Windowed<duet::Mlp>>);
+static_assert(duet::Mapper<duet::Esn>);
+static_assert(duet::Mapper<duet::Windowed<duet::Esn>>);
 static_assert(duet::Mapper<duet::Windowed<duet::Windowed<duet::Linear>>>);
 static_assert(!duet::Mapper<duet::Pca>);
 

@@ -8,6 +8,7 @@
 #include <duet/map/linear.hpp>
 #include <duet/map/detail/sequences.hpp>
 
+#include <algorithm>
 #include <span>
 #include <utility>
 #include <vector>
