@@ -1,5 +1,6 @@
 // Live-step latency and learning time of the foundation model:
-// D = 24 in and out, Pca d = 6, Windowed<Linear> w = 10, KnnExpander k = 8 over 10 000 frames.
+// D = 24 in and out, Pca d = 6, Windowed<Linear> w = 10, KnnExpander k = 8 over 10 000 frames;
+// and the live step with each mapper (Windowed<Linear>, Windowed<Mlp>, Esn, Windowed<Esn>).
 //
 //   build/bench/benchmarks/duet_benchmarks
 //   /usr/bin/python3 benchmarks/compare.py --bench build/bench/benchmarks/duet_benchmarks
@@ -109,10 +110,10 @@ BENCHMARK(BM_Session_Step)->ArgsProduct({{32, 0}, {0, 1}})->ArgNames({"cache", "
 // Per-step latency: each step timed on its own, reported as median and 99th percentile
 // (counters p50_ns and p99_ns) together with the clock's own cost (clock_ns), which both
 // include.
-void BM_Session_StepLatency(benchmark::State& state) {
-  auto session = learned(32).session();
+template <class Session>
+void step_latency(benchmark::State& state, Session session, bool novel) {
   duet::Vector out(channels);
-  const duet::Matrix& user = live_user(state.range(0) != 0);
+  const duet::Matrix& user = live_user(novel);
   std::vector<double> samples;
   samples.reserve(1 << 20);
   using Clock = std::chrono::steady_clock;
@@ -141,7 +142,53 @@ void BM_Session_StepLatency(benchmark::State& state) {
   state.counters["p99_ns"] = quantile(samples, 0.99);
   state.counters["clock_ns"] = quantile(clock, 0.5);
 }
+
+void BM_Session_StepLatency(benchmark::State& state) {
+  step_latency(state, learned(32).session(), state.range(0) != 0);
+}
 BENCHMARK(BM_Session_StepLatency)->Arg(0)->Arg(1)->ArgName("novel");
+
+// The same live step with each mapper (D = 24, Pca d = 6, window w = 10, KnnExpander k = 8,
+// 10 000 training frames). The Mlp trains for at most 100 epochs here: the step's cost
+// depends on the network's size, not on how long it trained.
+template <class Mapper>
+using MapperModel = duet::InteractionModel<duet::Pca, Mapper, duet::KnnExpander>;
+
+template <class Mapper>
+const MapperModel<Mapper>& learned_with(const Mapper& mapper) {
+  static const MapperModel<Mapper> model = [&] {
+    MapperModel<Mapper> m{duet::Pca{{.dimension = latent}}, mapper,
+                          duet::KnnExpander{{.k = 8, .cache = 32}}};
+    m.learn(interaction(training_frames, 1));
+    return m;
+  }();
+  return model;
+}
+
+void BM_Session_StepLatency_Linear(benchmark::State& state) {
+  step_latency(state,
+               learned_with(duet::Windowed<duet::Linear>{{.window = 10},
+                                                         duet::Linear{{.ridge = 1e-6}}})
+                   .session(),
+               false);
+}
+void BM_Session_StepLatency_Mlp(benchmark::State& state) {
+  step_latency(state,
+               learned_with(duet::Windowed<duet::Mlp>{{.window = 10},
+                                                      duet::Mlp{{.max_epochs = 100}}})
+                   .session(),
+               false);
+}
+void BM_Session_StepLatency_Esn(benchmark::State& state) {
+  step_latency(state, learned_with(duet::Esn{}).session(), false);
+}
+void BM_Session_StepLatency_WindowedEsn(benchmark::State& state) {
+  step_latency(state, learned_with(duet::Windowed<duet::Esn>{{.window = 10}}).session(), false);
+}
+BENCHMARK(BM_Session_StepLatency_Linear);
+BENCHMARK(BM_Session_StepLatency_Mlp);
+BENCHMARK(BM_Session_StepLatency_Esn);
+BENCHMARK(BM_Session_StepLatency_WindowedEsn);
 
 void BM_InteractionModel_Learn(benchmark::State& state) {
   const duet::Demonstration demo = interaction(state.range(0), 1);

@@ -8,3 +8,9 @@ if(BUILD_TESTING AND DUET_BUILD_TESTS)
   add_test(NAME example.arm_mirroring
     COMMAND arm_mirroring --out "${CMAKE_CURRENT_BINARY_DIR}/arm_mirroring_out")
 endif()
+
+add_executable(compare_mappers compare_mappers.cpp)
+target_link_libraries(compare_mappers PRIVATE duet::duet duet_warnings CLI11::CLI11)
+if(BUILD_TESTING AND DUET_BUILD_TESTS)
+  add_test(NAME example.compare_mappers COMMAND compare_mappers --synthetic-only)
+endif()

@@ -33,6 +33,8 @@ add_executable(duet_unit_tests
   unit/model/session_test.cpp
   unit/model/nonlinear_model_test.cpp
   unit/model/baselines_test.cpp
+  unit/model/scenario_mappers_test.cpp
+  unit/model/hhi_mappers_test.cpp
   unit/data/data_test.cpp
   unit/data/scenarios_test.cpp
   unit/robot/nao_test.cpp

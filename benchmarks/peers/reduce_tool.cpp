@@ -16,51 +16,21 @@
 #include <duet/reduce/lle.hpp>
 #include <duet/reduce/manifold_sculpting.hpp>
 
-#include <CLI/CLI.hpp>
+#include "matrix_file.hpp"
 
-#include <sys/resource.h>
+#include <CLI/CLI.hpp>
 
 #include <chrono>
 #include <cstdint>
-#include <fstream>
 #include <iostream>
 #include <string>
 #include <vector>
 
-namespace {
-
 using duet::Index;
 using duet::Matrix;
-
-void write_matrix(const std::string& path, const Matrix& m) {
-  std::ofstream out(path, std::ios::binary);
-  const std::int64_t shape[2] = {m.rows(), m.cols()};
-  out.write(reinterpret_cast<const char*>(shape), sizeof shape);
-  out.write(reinterpret_cast<const char*>(m.data()),
-            static_cast<std::streamsize>(sizeof(double) * static_cast<std::size_t>(m.size())));
-  if (!out) throw duet::Error("cannot write " + path);
-}
-
-Matrix read_matrix(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::int64_t shape[2] = {0, 0};
-  in.read(reinterpret_cast<char*>(shape), sizeof shape);
-  if (!in || shape[0] <= 0 || shape[1] <= 0 || shape[0] > (1 << 20) || shape[1] > (1 << 26))
-    throw duet::FormatError(path + ": not a matrix file (bad header)");
-  Matrix m(shape[0], shape[1]);
-  in.read(reinterpret_cast<char*>(m.data()),
-          static_cast<std::streamsize>(sizeof(double) * static_cast<std::size_t>(m.size())));
-  if (!in) throw duet::FormatError(path + ": truncated");
-  return m;
-}
-
-double peak_rss_mb() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // Linux reports KiB
-}
-
-}  // namespace
+using peers::peak_rss_mb;
+using peers::read_matrix;
+using peers::write_matrix;
 
 int main(int argc, char** argv) try {
   CLI::App app{"duet's reducers for the peer comparison (benchmarks/peers/reducers.py)"};

@@ -114,6 +114,28 @@ TEST(RealTime, IsomapAndLleUserSideStepsDoNotAllocate) {
   EXPECT_EQ(allocations_of_steps(lle, {.smoothing = 4}), 0);
 }
 
+// The nonlinear mappers keep everything a step needs in their State: the network's
+// activations, the reservoir and its scratch, the window ring.
+TEST(RealTime, MlpAndEsnStepsDoNotAllocate) {
+  duet::InteractionModel mlp{duet::Pca{{.dimension = 6}},
+                             duet::Windowed<duet::Mlp>{{.window = 10},
+                                                       duet::Mlp{{.hidden = {16, 8}, .max_epochs = 30}}},
+                             duet::KnnExpander{{.k = 8}}};
+  mlp.learn(duet::arm_mirroring());
+  EXPECT_EQ(allocations_of_steps(mlp, {}), 0);
+  duet::InteractionModel esn{duet::Pca{{.dimension = 6}},
+                             duet::Esn{{.reservoir = 100, .search = {.candidates = 4}}},
+                             duet::KnnExpander{{.k = 8}}};
+  esn.learn(duet::arm_mirroring());
+  EXPECT_EQ(allocations_of_steps(esn, {.smoothing = 4}), 0);
+  duet::InteractionModel windowed_esn{duet::Pca{{.dimension = 6}},
+                                      duet::Windowed<duet::Esn>{{.window = 10},
+                                                                duet::Esn{{.reservoir = 50}}},
+                                      duet::KnnExpander{{.k = 8}}};
+  windowed_esn.learn(duet::arm_mirroring());
+  EXPECT_EQ(allocations_of_steps(windowed_esn, {}), 0);
+}
+
 TEST(RealTime, HighDimensionalExpanderDoesNotAllocate) {
   // A posture space above the kd-tree bound of 16 dimensions: the brute-force path.
   duet::InteractionModel model{duet::Pca{{.dimension = 18}},
