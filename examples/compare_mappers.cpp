@@ -113,13 +113,6 @@ struct Fold {
   std::array<double, Columns> error{};  // mean over the held-out recordings, mm
 };
 
-duet::Demonstration body_frame(const duet::Demonstration& world) {
-  duet::Demonstration d;
-  d.user = duet::to_body_frame(world.user).first;
-  d.responder = duet::to_body_frame(world.responder).first;
-  return d;
-}
-
 template <class Mapper, class Expander = duet::KnnExpander>
 double hhi_error(const std::vector<duet::Demonstration>& train,
                  const std::vector<duet::Demonstration>& test, Mapper mapper,
@@ -142,7 +135,7 @@ void run_fold(Fold& fold, const std::vector<duet::HhiRecording>& catalogue) {
   std::vector<duet::Demonstration> train, test;
   for (const duet::HhiRecording& r : catalogue) {
     if (r.interaction != fold.interaction) continue;
-    const duet::Demonstration d = body_frame(
+    const duet::Demonstration d = duet::to_body_frame(
         duet::read_hhi(r, fold.direction, {.truncated = duet::HhiTruncated::Drop}));
     (r.pair == fold.held_out_pair ? test : train).push_back(d);
   }

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds and runs every test: with g++ (also checking that every public header compiles on
-# its own, and building the Doxygen docs with warnings as errors), with clang++, and once
+# its own, building the benchmarks, and building the Doxygen docs with warnings as errors),
+# with clang++, and once
 # more with g++ under AddressSanitizer + UndefinedBehaviorSanitizer. Warnings are errors.
 # Build trees go to build/<name>; DUET_DATA names the reference-data folder
 # (default ../shared/data beside the checkout).
@@ -25,12 +26,15 @@ run() {  # run NAME CMAKE-ARGS...: configure, build and test one build tree
   ctest --test-dir "$dir" -j "$jobs" --output-on-failure --timeout 600
 }
 
+# Debug information is line tables only (-g1), and none for clang: full -g makes the heavy
+# test files compile about a third slower, and CI has 90 minutes for all three builds.
 run gcc -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
   -DCMAKE_VERIFY_INTERFACE_HEADER_SETS=ON -DDUET_BUILD_BENCHMARKS=ON -DDUET_BUILD_DOCS=ON
 run clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DDUET_BUILD_BENCHMARKS=ON -DDUET_BUILD_DOCS=OFF
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -DNDEBUG" -DDUET_BUILD_BENCHMARKS=OFF -DDUET_BUILD_DOCS=OFF
 sanitize="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
-run sanitize -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
+run sanitize -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
   -DCMAKE_CXX_FLAGS="$sanitize" -DCMAKE_EXE_LINKER_FLAGS="$sanitize" \
   -DDUET_BUILD_BENCHMARKS=OFF -DDUET_BUILD_DOCS=OFF
 echo "== duet: all builds passed"

@@ -4,9 +4,10 @@
 /// @brief duet::LinearExpander: from a low-dimensional point back to a frame by one affine map.
 
 #include <duet/core/concepts.hpp>
+#include <duet/core/detail/affine_least_squares.hpp>
 #include <duet/core/recording.hpp>
 
-#include <Eigen/QR>
+#include <utility>
 
 namespace duet {
 
@@ -38,14 +39,11 @@ class LinearExpander {
     detail::require_frames(high, where, "frames");
     detail::require(low.cols() == high.cols(), where, low.cols(), " points and ", high.cols(),
                     " frames (expected as many of each)");
-    const Index d = low.rows();
-    Matrix design(low.cols(), d + 1);
-    design.leftCols(d) = low.transpose();
-    design.col(d).setOnes();
-    const Eigen::CompleteOrthogonalDecomposition<Matrix> solver(design);
-    const Matrix solution = solver.solve(high.transpose());  // (d+1)×D
-    map_ = solution.topRows(d).transpose();
-    offset_ = solution.row(d).transpose();
+    Matrix map;
+    Vector offset;
+    detail::affine_least_squares(low, high, map, offset);
+    map_ = std::move(map);
+    offset_ = std::move(offset);
   }
 
   /// @return an empty state.

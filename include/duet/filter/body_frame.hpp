@@ -256,6 +256,20 @@ inline std::pair<Recording, BodyFrames> to_body_frame(const Recording& world,
   return result;
 }
 
+/// @brief Expresses both people of a demonstration each in their own body frame, frame by
+/// frame (to_body_frame(const Recording&, const BodyFrameParams&) on each recording).
+/// @param world a demonstration whose recordings are laid out in xyz triples
+/// @param params the settings, used for both people
+/// @return the demonstration in body coordinates
+/// @throws duet::InvalidArgument as the recording version, for either person
+/// @par Complexity
+/// O(D·T) for each person.
+/// @ingroup filters
+inline Demonstration to_body_frame(const Demonstration& world,
+                                   const BodyFrameParams& params = {}) {
+  return {to_body_frame(world.user, params).first, to_body_frame(world.responder, params).first};
+}
+
 /// @brief Returns a body-frame recording to world coordinates with the frames to_body_frame()
 /// gave (or any origins, axes and scales of the same length).
 /// @param local a recording in body coordinates, laid out in xyz triples

@@ -4,13 +4,14 @@
 /// @brief duet::Linear: least-squares linear regression with bias, optionally ridge.
 
 #include <duet/core/concepts.hpp>
+#include <duet/core/detail/affine_least_squares.hpp>
 #include <duet/map/detail/sequences.hpp>
 
 #include <Eigen/Cholesky>
-#include <Eigen/QR>
 
 #include <cmath>
 #include <span>
+#include <utility>
 #include <vector>
 
 namespace duet {
@@ -84,17 +85,10 @@ class Linear {
     }
     const Matrix x = detail::concatenate(inputs);
     const Matrix y = detail::concatenate(outputs);
-    const Index p = x.rows();
     Matrix weights;
     Vector bias;
     if (ridge == 0.0) {
-      Matrix design(x.cols(), p + 1);
-      design.leftCols(p) = x.transpose();
-      design.col(p).setOnes();
-      Eigen::CompleteOrthogonalDecomposition<Matrix> solver(design);
-      const Matrix solution = solver.solve(y.transpose());  // (p+1)×q
-      weights = solution.topRows(p).transpose();
-      bias = solution.row(p).transpose();
+      detail::affine_least_squares(x, y, weights, bias);
     } else {
       // Centred first, so that Σxxᵀ − n·x̄x̄ᵀ does not cancel when the means are large.
       const Vector x_mean = x.rowwise().mean();

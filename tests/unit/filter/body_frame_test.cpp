@@ -158,6 +158,19 @@ TEST(BodyFrameTest, RoundTripOnRandomData) {
   }
 }
 
+TEST(BodyFrameTest, ADemonstrationPutsEachPersonInTheirOwnFrame) {
+  const Recording user = xyz(random_people(30, 1));
+  const Recording responder = xyz(random_people(30, 2));
+  const duet::Demonstration local = duet::to_body_frame(duet::Demonstration{user, responder},
+                                                        {.scale = true});
+  EXPECT_EQ(local.user.frames, duet::to_body_frame(user, {.scale = true}).first.frames);
+  EXPECT_EQ(local.responder.frames, duet::to_body_frame(responder, {.scale = true}).first.frames);
+  EXPECT_NE(local.user.frames, local.responder.frames);
+  EXPECT_TRUE(support::throws_with(
+      [&] { (void)duet::to_body_frame(duet::Demonstration{user, Recording{}}); },
+      {"to_body_frame", "empty"}));
+}
+
 TEST(BodyFrameTest, RejectsBadRecordingsJointsAndDegenerateFrames) {
   const Matrix people = random_people(10, 3);
   Recording scalars = xyz(people);

@@ -26,13 +26,6 @@ namespace {
 
 constexpr duet::Index scored_from = 9;  // once a window of 10 is full
 
-duet::Demonstration body_frame(const duet::Demonstration& world) {
-  duet::Demonstration d;
-  d.user = duet::to_body_frame(world.user).first;
-  d.responder = duet::to_body_frame(world.responder).first;
-  return d;
-}
-
 template <class Mapper>
 double pair_error(const duet::Demonstration& train, const duet::Demonstration& test,
                   Mapper mapper) {
@@ -59,7 +52,7 @@ TEST(HhiMappersTest, WithinAPairMlpAndEsnBeatTheMeanPose) {
          {duet::HhiDirection::User1ToUser2, duet::HhiDirection::User2ToUser1}) {
       std::array<duet::Demonstration, 2> demos;
       for (std::size_t i = 0; i < 2; ++i)
-        demos[i] = body_frame(
+        demos[i] = duet::to_body_frame(
             duet::read_hhi(recordings[i], direction, {.truncated = duet::HhiTruncated::Drop}));
       for (std::size_t train = 0; train < 2; ++train) {
         const duet::Demonstration& a = demos[train];
