@@ -38,8 +38,10 @@ add_executable(duet_unit_tests
   unit/data/data_test.cpp
   unit/data/scenarios_test.cpp
   unit/robot/nao_test.cpp
+  unit/robot/joint_map_test.cpp
   unit/io/hhi_test.cpp
-  unit/filter/body_frame_test.cpp)
+  unit/filter/body_frame_test.cpp
+  unit/filter/filter_test.cpp)
 target_include_directories(duet_unit_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 # Every translation unit agrees on EIGEN_RUNTIME_NO_MALLOC (an ODR matter): tests of
 # allocation-free steps switch Eigen's malloc check on around them; elsewhere it stays off.
