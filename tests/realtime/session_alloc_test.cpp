@@ -2,6 +2,8 @@
 // no-malloc switch is set while the steps run (EIGEN_RUNTIME_NO_MALLOC is defined for this
 // executable by CMake).
 #include <duet/duet.hpp>
+#include <duet/filter/joint_limits.hpp>
+#include <duet/filter/smoothing.hpp>
 
 #include <support/no_alloc_scope.hpp>
 #include <support/projection_free_pca.hpp>
@@ -143,6 +145,27 @@ TEST(RealTime, HighDimensionalExpanderDoesNotAllocate) {
                                duet::KnnExpander{}};
   model.learn(duet::arm_mirroring());
   EXPECT_EQ(allocations_of_steps(model, {}), 0);
+}
+
+// Filters in the live path: the model's output chain (joint limits with a velocity bound,
+// then a 1€ filter) and the session's input moving mean run inside every step. The responder
+// of arm_mirroring has the 24 Kinect-style channels, so the limits are kinect_joint_map()'s
+// with a velocity limit of 2 rad/s set on every channel.
+TEST(RealTime, FilteredStepDoesNotAllocate) {
+  duet::JointMap body = duet::kinect_joint_map();
+  for (duet::Index c = 0; c < body.size(); ++c) {
+    duet::ChannelLimit l = body.limit(c);
+    l.max_velocity = 2.0;
+    body.set_limit(c, l);
+  }
+  duet::InteractionModel model{duet::Pca{{.dimension = 6}},
+                               duet::Windowed<duet::Linear>{{.window = 10}},
+                               duet::KnnExpander{{.k = 8}}};
+  model.learn(duet::arm_mirroring(),
+              duet::ModelFilters{.output = duet::JointLimits{{.body = body, .frame_period = 0.05}} |
+                                           duet::OneEuro{{.rate_hz = 20.0, .beta = 0.1}}});
+  EXPECT_EQ(allocations_of_steps(model, {.input = duet::MovingMean{{.window = 8}}}), 0);
+  EXPECT_EQ(allocations_of_steps(model, {.smoothing = 4, .input = duet::OneEuro{}}), 0);
 }
 
 TEST(RealTime, TheCounterCounts) {

@@ -7,6 +7,7 @@
 #include <duet/core/error.hpp>
 #include <duet/core/recording.hpp>
 #include <duet/expand/neighbor_projector.hpp>
+#include <duet/filter/filter.hpp>
 #include <duet/model/evaluation.hpp>
 #include <duet/model/session.hpp>
 
@@ -56,6 +57,27 @@ inline Matrix stack_frames(std::span<const Demonstration> demos, bool responder)
 }
 }  // namespace detail
 
+/// @brief The filters duet::InteractionModel::learn applies; every field empty = none.
+///
+/// Each field holds any filter of its kind, or a chain made with `|`:
+/// `ModelFilters{.responder = Sadness{} | Denoise{}, .output = JointLimits{}}`.
+/// @ingroup model
+struct ModelFilters {
+  /// Trajectory filter applied to every demonstration's responder recording before anything
+  /// is fitted, so the reducers, the mapper, the expander and the rest pose all learn the
+  /// filtered behaviour. It must keep each recording's frame count and channel count.
+  AnyTrajectoryFilter responder{};
+  /// Posture filter applied to the responder's low-dimensional embedding (all demonstrations
+  /// side by side, d×T) before the mapper is fitted; e.g. duet::Exaggeration. The expander is
+  /// fitted on the unfiltered embedding, so responses to filtered points extrapolate from the
+  /// recorded postures (thesis 5.1.4). It must keep the embedding's size.
+  AnyPostureFilter posture{};
+  /// Frame filter stored in the model and copied into every duet::Session, which runs it on
+  /// every response (e.g. duet::JointLimits, duet::OneEuro). learn() checks that it accepts
+  /// the responder's channel count.
+  AnyFrameFilter output{};
+};
+
 /// @brief A two-person interaction model: two posture spaces, a mapper between them, and an
 /// expander back to the responder's frames.
 ///
@@ -68,6 +90,11 @@ inline Matrix stack_frames(std::span<const Demonstration> demos, bool responder)
 ///
 /// After learning the model is immutable: everything per stream lives in a Session, so one
 /// model can serve several users or threads at once.
+///
+/// Filters (duet::ModelFilters, see @ref page_filters) shape what is learned: a trajectory
+/// filter on the responder's recordings, a posture filter on the responder's embedding
+/// before the mapper learns it, and an output frame filter every session runs on its
+/// responses.
 ///
 /// @tparam ReducerA the user's duet::Reducer
 /// @tparam MapperT the duet::Mapper from the user's to the responder's posture space
@@ -113,22 +140,64 @@ class InteractionModel {
 
   /// @brief Learns from one demonstration.
   /// @param demo the demonstration
-  /// @throws duet::Error as learn(std::span<const Demonstration>)
-  void learn(const Demonstration& demo) { learn(std::span<const Demonstration>(&demo, 1)); }
+  /// @throws duet::Error as learn(std::span<const Demonstration>, const ModelFilters&)
+  void learn(const Demonstration& demo) { learn(demo, ModelFilters{}); }
 
-  /// @brief Learns from several demonstrations of the same interaction.
+  /// @brief Learns from one demonstration through filters.
+  /// @param demo the demonstration
+  /// @param filters the responder, posture and output filters
+  /// @throws duet::Error as learn(std::span<const Demonstration>, const ModelFilters&)
+  void learn(const Demonstration& demo, const ModelFilters& filters) {
+    learn(std::span<const Demonstration>(&demo, 1), filters);
+  }
+
+  /// @brief Learns from several demonstrations of the same interaction, without filters.
+  /// @param demos the demonstrations
+  /// @throws duet::Error as learn(std::span<const Demonstration>, const ModelFilters&)
+  void learn(std::span<const Demonstration> demos) { learn(demos, ModelFilters{}); }
+
+  /// @brief Learns from several demonstrations of the same interaction, through filters.
   ///
   /// Both reducers learn from all demonstrations' frames together; the mapper sees each
   /// demonstration as its own sequence, so windows never cross from one into the next. On
   /// failure the model is left as it was.
+  ///
+  /// The filters act in this order: `filters.responder` on each demonstration's responder
+  /// recording (everything below sees only the filtered recordings: both reducers' inputs
+  /// pair the user with the filtered responder, the expander's frames and the rest pose are
+  /// the filtered ones); then `filters.posture` on the responder's embedding, which only the
+  /// mapper learns (the expander keeps the unfiltered embedding, so the mapper's filtered
+  /// points are expanded by extrapolation, thesis 5.1.4); `filters.output` is checked against
+  /// the responder's channel count and kept for every duet::Session (output_filter()).
   /// @param demos the demonstrations (same channel counts; each with as many user as
   ///        responder frames)
-  /// @throws duet::InvalidArgument for empty, mismatched or non-finite demonstrations, or
-  ///         a component's own limits (a window longer than a demonstration, k too large)
+  /// @param filters the responder, posture and output filters (empty ones do nothing)
+  /// @throws duet::InvalidArgument for empty, mismatched or non-finite demonstrations, a
+  ///         responder filter that changes a recording's frame or channel count or returns
+  ///         NaN or Inf, a posture filter that changes the embedding's size, or a
+  ///         component's own limits (a window longer than a demonstration, k too large);
+  ///         duet::Error from a filter itself (e.g. an output filter whose prepare() rejects
+  ///         the responder's channel count)
   /// @par Complexity
-  /// The sum of the components' fits on T = all frames.
-  void learn(std::span<const Demonstration> demos) {
+  /// The sum of the components' fits on T = all frames, plus the filters'.
+  void learn(std::span<const Demonstration> demos, const ModelFilters& filters) {
     validate(demos);
+    std::vector<Demonstration> filtered;
+    if (!filters.responder.empty()) {
+      filtered.reserve(demos.size());
+      for (std::size_t i = 0; i < demos.size(); ++i) {
+        Recording r = filters.responder.apply(demos[i].responder);
+        detail::require(r.size() == demos[i].responder.size() &&
+                            r.dimension() == demos[i].responder.dimension(),
+                        "InteractionModel::learn", "the responder filter turned demonstration ",
+                        i, "'s ", demos[i].responder.dimension(), "×",
+                        demos[i].responder.size(), " responder frames into ", r.dimension(),
+                        "×", r.size(), " (expected the same channel and frame counts)");
+        filtered.push_back(Demonstration{demos[i].user, std::move(r)});
+      }
+      validate(filtered, "InteractionModel::learn (after the responder filter)");
+      demos = filtered;
+    }
     const Matrix user_frames = detail::stack_frames(demos, false);
     const Matrix responder_frames = detail::stack_frames(demos, true);
     ReducerA user = user_reducer_;
@@ -136,7 +205,24 @@ class InteractionModel {
     user.fit(user_frames);
     responder.fit(responder_frames);
     const std::vector<Matrix> user_points = detail::split(user.embedding(), demos);
-    const std::vector<Matrix> responder_points = detail::split(responder.embedding(), demos);
+    std::vector<Matrix> responder_points;
+    if (filters.posture.empty()) {
+      responder_points = detail::split(responder.embedding(), demos);
+    } else {
+      const Matrix points = filters.posture.apply(responder.embedding());
+      detail::require(points.rows() == responder.embedding().rows() &&
+                          points.cols() == responder.embedding().cols(),
+                      "InteractionModel::learn", "the posture filter turned the ",
+                      responder.embedding().rows(), "×", responder.embedding().cols(),
+                      " responder embedding into ", points.rows(), "×", points.cols(),
+                      " points (expected the same size)");
+      detail::require(points.allFinite(), "InteractionModel::learn",
+                      "the posture filter returned NaN or Inf (expected finite points)");
+      responder_points = detail::split(points, demos);
+    }
+    AnyFrameFilter output = filters.output;
+    output.prepare(responder_frames.rows());
+    output.reset();
     MapperT mapper = mapper_;
     mapper.fit(user_points, responder_points);
     detail::require(mapper.input_dimension() == user.dimension() &&
@@ -158,6 +244,7 @@ class InteractionModel {
     expander_ = std::move(expander);
     user_projector_ = std::move(user_projector);
     responder_projector_ = std::move(responder_projector);
+    output_filter_ = std::move(output);
     const Recording& first = demos[0].responder;
     rest_pose_ = first.frames.col(0);
     responder_template_ = Recording{Matrix(), first.frame_period, first.channels, first.layout};
@@ -251,8 +338,12 @@ class InteractionModel {
   [[nodiscard]] Index responder_dimension() const noexcept {
     return expander_.output_dimension();
   }
-  /// @return the responder's first recorded frame, the output before any good user frame.
+  /// @return the responder's first recorded frame (after the responder filter), the output
+  ///         before any good user frame (a duet::Session passes it through its output filter).
   [[nodiscard]] const Vector& rest_pose() const noexcept { return rest_pose_; }
+  /// @return the frame filter every duet::Session runs on its responses (ModelFilters::output;
+  ///         empty: none).
+  [[nodiscard]] const AnyFrameFilter& output_filter() const noexcept { return output_filter_; }
   /// @return the user's reducer.
   [[nodiscard]] const ReducerA& user_reducer() const noexcept { return user_reducer_; }
   /// @return the responder's reducer.
@@ -290,6 +381,7 @@ class InteractionModel {
   [[no_unique_address]] detail::ProjectorFor<ReducerA> user_projector_{};
   [[no_unique_address]] detail::ProjectorFor<ReducerB> responder_projector_{};
   Vector rest_pose_;
+  AnyFrameFilter output_filter_;
   Recording responder_template_;
   bool learned_ = false;
 };

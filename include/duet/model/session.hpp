@@ -5,6 +5,7 @@
 
 #include <duet/core/error.hpp>
 #include <duet/core/types.hpp>
+#include <duet/filter/filter.hpp>
 
 #include <utility>
 
@@ -16,6 +17,10 @@ struct SessionParams {
   /// Moving mean over this many user frames before projection; 1 = no smoothing (the thesis
   /// used 16, 7.1). At the start of an interaction the mean covers the frames seen so far.
   Index smoothing = 1;
+  /// Frame filter run on each finite user frame before the smoothing and the projection
+  /// (e.g. duet::MovingMean or duet::OneEuro); empty = none. The session keeps its own copy,
+  /// prepared for user_dimension() channels and reset by Session::reset().
+  AnyFrameFilter input{};
 };
 
 /// @brief What a step did.
@@ -37,16 +42,25 @@ struct StepResult {
 /// @brief One live interaction with a learned model: user frames in, responder frames out.
 ///
 /// A session holds everything that changes from frame to frame (the smoothing buffer, the
-/// mapper's window or reservoir, the expander's search cache, scratch vectors); the model
-/// stays `const`, so one model serves many sessions, one per user or thread. The model must
-/// outlive its sessions.
+/// mapper's window or reservoir, the expander's search cache, the filters' state, scratch
+/// vectors); the model stays `const`, so one model serves many sessions, one per user or
+/// thread. The model must outlive its sessions.
+///
+/// @par Filters
+/// Each step runs: the input filter (SessionParams::input) on the finite user frame, then the
+/// moving mean of SessionParams::smoothing, the projection, the mapper, the expander, and
+/// last the model's output filter (duet::InteractionModel::output_filter(), copied into the
+/// session, e.g. duet::JointLimits) on the response. The held output is the filtered one.
+/// Before any good frame the held output is the rest pose passed once through a fresh copy
+/// of the output filter (so a JointLimits output filter bounds it too). reset() resets both
+/// filters.
 ///
 /// @par Real-time safety
 /// After construction, step() and reset() allocate nothing, lock nothing and throw nothing.
 /// A user frame with NaN or Inf is not used: step() reports StepStatus::InvalidFrame and
 /// writes the last good output again (before any good frame: the responder's first
-/// recorded frame). checked_step() is the same step with size checks that throw, for
-/// development.
+/// recorded frame, through the output filter). checked_step() is the same step with size
+/// checks that throw, for development.
 ///
 /// @tparam Model a learned duet::InteractionModel
 /// @ingroup model
@@ -56,7 +70,10 @@ class Session {
   /// @brief Starts a session on a learned model.
   /// @param model the model; must outlive the session
   /// @param params the session's settings
-  /// @throws duet::InvalidArgument if the model has not learned or the settings are bad
+  /// @throws duet::InvalidArgument if the model has not learned or the settings are bad,
+  ///         or duet::Error from a filter's prepare() (an input filter that does not fit
+  ///         user_dimension() channels, an output filter that does not fit
+  ///         responder_dimension())
   explicit Session(const Model& model, const SessionParams& params = {})
       : model_(&model), params_(params) {
     detail::require(model.learned(), "Session::Session",
@@ -66,7 +83,19 @@ class Session {
     stream_ = model.stream_state();
     history_ = Matrix::Zero(model.user_dimension(), params.smoothing);
     smoothed_ = Vector::Zero(model.user_dimension());
-    last_ = model.rest_pose();
+    filtered_ = Vector::Zero(model.user_dimension());
+    input_ = params.input;
+    input_.prepare(model.user_dimension());
+    input_.reset();
+    output_ = model.output_filter();
+    output_.prepare(model.responder_dimension());
+    output_.reset();
+    // The held output before any good frame: the rest pose through a fresh copy of the
+    // output filter, so the live filter's state starts clean.
+    rest_ = model.rest_pose();
+    AnyFrameFilter fresh = output_;
+    fresh.apply(rest_);
+    last_ = rest_;
   }
 
   /// @brief Answers one user frame with one responder frame.
@@ -82,19 +111,14 @@ class Session {
       responder = last_;
       return {StepStatus::InvalidFrame};
     }
-    const Index n = history_.cols();
-    if (n == 1) {
-      smoothed_ = user;
-    } else {
-      history_.col(next_) = user;
-      next_ = next_ + 1 == n ? 0 : next_ + 1;
-      if (seen_ < n) ++seen_;
-      smoothed_.noalias() = history_.leftCols(seen_).rowwise().sum();
-      smoothed_ /= static_cast<Scalar>(seen_);
+    if (input_.empty()) return advance(user, responder);
+    filtered_ = user;
+    input_.apply(filtered_);
+    if (!filtered_.allFinite()) {
+      responder = last_;
+      return {StepStatus::InvalidFrame};
     }
-    model_->step(stream_, smoothed_, responder);
-    last_ = responder;
-    return {StepStatus::Ok};
+    return advance(filtered_, responder);
   }
 
   /// @brief step() with size checks that throw, for development and tests.
@@ -111,13 +135,16 @@ class Session {
   }
 
   /// @brief Starts a new interaction: empties the smoothing buffer, the window and the
-  /// search cache, and sets the held output back to the rest pose.
+  /// search cache, resets the input and output filters, and sets the held output back to the
+  /// (filtered) rest pose.
   /// @rtsafe
   void reset() noexcept {
     model_->reset(stream_);
     seen_ = 0;
     next_ = 0;
-    last_ = model_->rest_pose();
+    input_.reset();
+    output_.reset();
+    last_ = rest_;
   }
 
   /// @return the user's low-dimensional point of the last good step.
@@ -126,7 +153,7 @@ class Session {
   [[nodiscard]] const Vector& responder_point() const noexcept {
     return stream_.responder_point;
   }
-  /// @return the last good output frame (the rest pose before the first).
+  /// @return the last good output frame (the filtered rest pose before the first).
   [[nodiscard]] const Vector& last_output() const noexcept { return last_; }
   /// @return the model.
   [[nodiscard]] const Model& model() const noexcept { return *model_; }
@@ -134,11 +161,30 @@ class Session {
   [[nodiscard]] const SessionParams& params() const noexcept { return params_; }
 
  private:
+  // Smoothing, the model's step and the output filter, on a finite (input-filtered) frame.
+  StepResult advance(FrameIn user, FrameOut responder) noexcept {
+    const Index n = history_.cols();
+    if (n == 1) {
+      smoothed_ = user;
+    } else {
+      history_.col(next_) = user;
+      next_ = next_ + 1 == n ? 0 : next_ + 1;
+      if (seen_ < n) ++seen_;
+      smoothed_.noalias() = history_.leftCols(seen_).rowwise().sum();
+      smoothed_ /= static_cast<Scalar>(seen_);
+    }
+    model_->step(stream_, smoothed_, responder);
+    output_.apply(responder);
+    last_ = responder;
+    return {StepStatus::Ok};
+  }
+
   const Model* model_;
   SessionParams params_;
   typename Model::StreamState stream_;
+  AnyFrameFilter input_, output_;
   Matrix history_;
-  Vector smoothed_, last_;
+  Vector smoothed_, filtered_, rest_, last_;
   Index seen_ = 0, next_ = 0;
 };
 
