@@ -26,6 +26,10 @@ find_package(Threads REQUIRED)
 
 file(GLOB_RECURSE DUET_PUBLIC_HEADERS CONFIGURE_DEPENDS
   "${PROJECT_SOURCE_DIR}/include/duet/*.hpp")
+# Optional headers with a dependency of their own live in targets of their own, so the core
+# needs nothing beyond Eigen, nanoflann and Spectra.
+set(DUET_CONFIG_HEADERS "${PROJECT_SOURCE_DIR}/include/duet/filter/config.hpp")
+list(REMOVE_ITEM DUET_PUBLIC_HEADERS ${DUET_CONFIG_HEADERS})
 
 add_library(duet INTERFACE)
 add_library(duet::duet ALIAS duet)
@@ -34,6 +38,20 @@ target_sources(duet INTERFACE
   FILE_SET HEADERS BASE_DIRS "${PROJECT_SOURCE_DIR}/include" FILES ${DUET_PUBLIC_HEADERS})
 target_link_libraries(duet INTERFACE Eigen3::Eigen nanoflann::nanoflann Spectra::Spectra
   Threads::Threads)
+
+# duet::config: filter configuration files (filter/config.hpp), with toml++
+# (Debian's libtomlplusplus-dev).
+find_package(tomlplusplus 3 CONFIG QUIET)
+if(tomlplusplus_FOUND)
+  add_library(duet_config INTERFACE)
+  add_library(duet::config ALIAS duet_config)
+  set_target_properties(duet_config PROPERTIES EXPORT_NAME config)
+  target_sources(duet_config INTERFACE
+    FILE_SET HEADERS BASE_DIRS "${PROJECT_SOURCE_DIR}/include" FILES ${DUET_CONFIG_HEADERS})
+  target_link_libraries(duet_config INTERFACE duet tomlplusplus::tomlplusplus)
+else()
+  message(STATUS "duet: toml++ not found; duet::config (filter/config.hpp) is not built")
+endif()
 
 if(DUET_BUILD_TESTS OR DUET_BUILD_EXAMPLES OR DUET_BUILD_BENCHMARKS)
   include(cmake/duet_warnings.cmake)
@@ -45,6 +63,10 @@ if(DUET_INSTALL)
   set(DUET_CMAKE_DIR "${CMAKE_INSTALL_DATADIR}/cmake/duet")
   install(TARGETS duet EXPORT duetTargets FILE_SET HEADERS)
   install(EXPORT duetTargets NAMESPACE duet:: DESTINATION "${DUET_CMAKE_DIR}")
+  if(TARGET duet_config)
+    install(TARGETS duet_config EXPORT duetConfigTargets FILE_SET HEADERS)
+    install(EXPORT duetConfigTargets NAMESPACE duet:: DESTINATION "${DUET_CMAKE_DIR}")
+  endif()
   configure_package_config_file(cmake/duetConfig.cmake.in
     "${PROJECT_BINARY_DIR}/duetConfig.cmake" INSTALL_DESTINATION "${DUET_CMAKE_DIR}")
   write_basic_package_version_file("${PROJECT_BINARY_DIR}/duetConfigVersion.cmake"
