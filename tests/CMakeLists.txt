@@ -41,7 +41,19 @@ add_executable(duet_unit_tests
   unit/robot/joint_map_test.cpp
   unit/io/hhi_test.cpp
   unit/filter/body_frame_test.cpp
-  unit/filter/filter_test.cpp)
+  unit/filter/filter_test.cpp
+  unit/filter/spline_test.cpp
+  unit/filter/peaks_test.cpp
+  unit/filter/joint_limits_test.cpp
+  unit/filter/smoothing_test.cpp
+  unit/filter/exaggeration_test.cpp
+  unit/filter/denoise_test.cpp
+  unit/filter/arcs_test.cpp
+  unit/filter/anticipation_test.cpp
+  unit/filter/secondary_action_test.cpp
+  unit/filter/emotions_test.cpp
+  unit/filter/chain_test.cpp
+  unit/model/filtered_model_test.cpp)
 target_include_directories(duet_unit_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 # Every translation unit agrees on EIGEN_RUNTIME_NO_MALLOC (an ODR matter): tests of
 # allocation-free steps switch Eigen's malloc check on around them; elsewhere it stays off.
@@ -49,6 +61,10 @@ target_include_directories(duet_unit_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}"
 target_compile_definitions(duet_unit_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC
                            DUET_DATA_DEFAULT="${DUET_DATA_DEFAULT}")
 target_link_libraries(duet_unit_tests PRIVATE duet::duet duet_warnings GTest::gtest_main)
+if(TARGET duet::config)  # the configuration-file loader, when toml++ is installed
+  target_sources(duet_unit_tests PRIVATE unit/filter/config_test.cpp)
+  target_link_libraries(duet_unit_tests PRIVATE duet::config)
+endif()
 gtest_discover_tests(duet_unit_tests DISCOVERY_TIMEOUT 60)
 
 # Real-time path: every translation unit agrees on EIGEN_RUNTIME_NO_MALLOC (an ODR matter),

@@ -113,3 +113,76 @@ template <class R, class M, class E>
 concept Composable = requires { typename duet::InteractionModel<R, M, E>; };
 static_assert(Composable<duet::Pca, duet::Linear, duet::KnnExpander>);
 static_assert(!Composable<duet::Pca, duet::KnnExpander, duet::Linear>);
+
+// ---- Filters ----------------------------------------------------------------------------
+namespace archetype {
+using namespace duet;
+struct Frame : Pipeable {
+  void prepare(Index) {}
+  void reset() noexcept {}
+  void apply(FrameOut) noexcept {}
+};
+struct Trajectory : Pipeable {
+  [[nodiscard]] Recording apply(const Recording& r) const { return r; }
+};
+struct Posture : Pipeable {
+  [[nodiscard]] Matrix apply(const Matrix& p) const { return p; }
+};
+// Frame filter near-misses.
+struct ThrowingApply : Frame { void apply(FrameOut) {} };
+struct ThrowingFilterReset : Frame { void reset() {} };
+struct NoPrepare { void reset() noexcept {} void apply(FrameOut) noexcept {} };
+struct MoveOnlyFrame : Frame { MoveOnlyFrame() = default; MoveOnlyFrame(MoveOnlyFrame&&) = default; MoveOnlyFrame& operator=(MoveOnlyFrame&&) = default; };
+// Trajectory and posture near-misses.
+struct MutatingTrajectory { Recording apply(const Recording& r) { return r; } };
+struct TrajectoryToMatrix { Matrix apply(const Recording& r) const { return r.frames; } };
+struct PostureInPlace { void apply(Matrix&) const {} };
+}  // namespace archetype
+
+static_assert(duet::FrameFilter<archetype::Frame>);
+static_assert(!duet::FrameFilter<archetype::ThrowingApply>);
+static_assert(!duet::FrameFilter<archetype::ThrowingFilterReset>);
+static_assert(!duet::FrameFilter<archetype::NoPrepare>);
+static_assert(!duet::FrameFilter<archetype::MoveOnlyFrame>);
+static_assert(duet::TrajectoryFilter<archetype::Trajectory>);
+static_assert(!duet::TrajectoryFilter<archetype::MutatingTrajectory>);
+static_assert(!duet::TrajectoryFilter<archetype::TrajectoryToMatrix>);
+static_assert(duet::PostureFilter<archetype::Posture>);
+static_assert(!duet::PostureFilter<archetype::PostureInPlace>);
+static_assert(!duet::FrameFilter<archetype::Trajectory> && !duet::PostureFilter<archetype::Trajectory>);
+
+// The library's filters, each in its kind, and their chains and holders.
+static_assert(duet::FrameFilter<duet::JointLimits>);
+static_assert(duet::FrameFilter<duet::MovingMean>);
+static_assert(duet::FrameFilter<duet::OneEuro>);
+static_assert(duet::FrameFilter<duet::AnyFrameFilter>);
+static_assert(duet::FrameFilter<duet::FilterChain<duet::MovingMean, duet::JointLimits>>);
+static_assert(duet::TrajectoryFilter<duet::Denoise>);
+static_assert(duet::TrajectoryFilter<duet::Arcs>);
+static_assert(duet::TrajectoryFilter<duet::Anticipation>);
+static_assert(duet::TrajectoryFilter<duet::SecondaryAction>);
+static_assert(duet::TrajectoryFilter<duet::Happiness>);
+static_assert(duet::TrajectoryFilter<duet::Sadness>);
+static_assert(duet::TrajectoryFilter<duet::Anger>);
+static_assert(duet::TrajectoryFilter<duet::AnyTrajectoryFilter>);
+static_assert(duet::TrajectoryFilter<duet::TrajectoryChain<duet::Sadness, duet::Arcs>>);
+static_assert(duet::PostureFilter<duet::Exaggeration>);
+static_assert(duet::PostureFilter<duet::AnyPostureFilter>);
+static_assert(!duet::TrajectoryFilter<duet::JointLimits> && !duet::FrameFilter<duet::Sadness>);
+// | composes filters of one kind into the chain of that kind.
+static_assert(std::same_as<decltype(duet::OneEuro{} | duet::JointLimits{}),
+                           duet::FilterChain<duet::OneEuro, duet::JointLimits>>);
+static_assert(std::same_as<decltype(duet::Sadness{} | duet::Arcs{} | duet::Denoise{}),
+                           duet::TrajectoryChain<duet::Sadness, duet::Arcs, duet::Denoise>>);
+static_assert(std::same_as<decltype(duet::Exaggeration{} | duet::Exaggeration{}),
+                           duet::PostureChain<duet::Exaggeration, duet::Exaggeration>>);
+template <class A, class B>
+concept Pipes = requires(A a, B b) { a | b; };
+static_assert(!Pipes<duet::OneEuro, duet::Sadness>);
+static_assert(!Pipes<duet::Sadness, duet::Exaggeration>);
+static_assert(!Pipes<duet::Matrix, duet::Matrix>);  // never for Eigen types
+// Defaults are valid.
+static_assert(std::default_initializable<duet::JointLimits> &&
+              std::default_initializable<duet::Sadness> &&
+              std::default_initializable<duet::Exaggeration> &&
+              std::default_initializable<duet::SecondaryAction>);

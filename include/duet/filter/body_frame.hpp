@@ -18,9 +18,6 @@
 
 namespace duet {
 
-/// @defgroup filters Filters
-/// @brief Transformations of recordings and frames, offline and live.
-
 /// @brief Which joints define the body frame, and which way is up.
 ///
 /// Joint indices count xyz triples: joint j is channels 3j, 3j+1, 3j+2. The defaults are those

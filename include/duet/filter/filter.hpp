@@ -22,7 +22,8 @@ namespace duet {
 /// @defgroup filters Filters
 /// @brief Frame filters (causal, real-time safe, run inside duet::Session::step), trajectory
 /// filters (offline, over a whole recording) and posture filters (over a low-dimensional
-/// trajectory), composed with `|`.
+/// trajectory), composed with `|`; and the other transformations of recordings and frames,
+/// offline and live (the body frame).
 
 namespace detail {
 template <class T>
@@ -133,8 +134,11 @@ class FilterChain : public Pipeable {
  public:
   FilterChain() = default;
   /// @brief Chains the stages, held by value.
+  /// @param stages the filters, in the order they run
   explicit FilterChain(Fs... stages) : stages_(std::move(stages)...) {}
   /// @brief Prepares every stage for frames of `dim` values.
+  /// @param dim the frame size
+  /// @throws duet::Error as the stages do
   void prepare(Index dim) {
     std::apply([dim](auto&... s) { (s.prepare(dim), ...); }, stages_);
   }
@@ -142,7 +146,9 @@ class FilterChain : public Pipeable {
   void reset() noexcept {
     std::apply([](auto&... s) { (s.reset(), ...); }, stages_);
   }
-  /// @brief Runs every stage on `x`, in order. @rtsafe
+  /// @brief Runs every stage on `x`, in order.
+  /// @param x the frame, filtered in place
+  /// @rtsafe
   void apply(FrameOut x) noexcept {
     std::apply([&x](auto&... s) { (s.apply(x), ...); }, stages_);
   }
@@ -168,6 +174,7 @@ class TrajectoryChain : public Pipeable {
  public:
   TrajectoryChain() = default;
   /// @brief Chains the stages, held by value.
+  /// @param stages the filters, in the order they run
   explicit TrajectoryChain(Fs... stages) : stages_(std::move(stages)...) {}
   /// @brief Runs every stage, in order.
   /// @param recording the recording
@@ -199,6 +206,7 @@ class PostureChain : public Pipeable {
  public:
   PostureChain() = default;
   /// @brief Chains the stages, held by value.
+  /// @param stages the filters, in the order they run
   explicit PostureChain(Fs... stages) : stages_(std::move(stages)...) {}
   /// @brief Runs every stage, in order.
   /// @param points d×T points
@@ -244,29 +252,43 @@ class AnyFrameFilter : public Pipeable {
   /// @brief The identity filter.
   AnyFrameFilter() = default;
   /// @brief Holds a copy of `filter`.
+  /// @param filter the frame filter
   template <class F>
     requires(!std::same_as<std::remove_cvref_t<F>, AnyFrameFilter> &&
              requires(F& f, FrameOut x) { f.apply(x); } && FrameFilter<F>)
   AnyFrameFilter(F filter)  // NOLINT(google-explicit-constructor): a holder converts
       : self_(std::make_unique<Model<F>>(std::move(filter))) {}
+  /// @brief Copies the held filter and its state (allocates).
+  /// @param other the holder to copy
   AnyFrameFilter(const AnyFrameFilter& other) : self_(other.self_ ? other.self_->clone() : nullptr) {}
+  /// @brief Takes the held filter of `other`, which becomes the identity.
   AnyFrameFilter(AnyFrameFilter&&) noexcept = default;
+  /// @brief Copies the held filter and its state (allocates).
+  /// @param other the holder to copy
+  /// @return this holder
   AnyFrameFilter& operator=(const AnyFrameFilter& other) {
     if (this != &other) self_ = other.self_ ? other.self_->clone() : nullptr;
     return *this;
   }
+  /// @brief Takes the held filter of another holder, which becomes the identity.
+  /// @return this holder
   AnyFrameFilter& operator=(AnyFrameFilter&&) noexcept = default;
   ~AnyFrameFilter() = default;
 
   /// @brief Prepares the held filter.
+  /// @param dim the frame size
+  /// @throws duet::Error as the held filter does
   void prepare(Index dim) {
     if (self_) self_->prepare(dim);
   }
-  /// @brief Resets the held filter. @rtsafe
+  /// @brief Resets the held filter.
+  /// @rtsafe
   void reset() noexcept {
     if (self_) self_->reset();
   }
-  /// @brief Filters one frame. @rtsafe
+  /// @brief Filters one frame.
+  /// @param x the frame, filtered in place
+  /// @rtsafe
   void apply(FrameOut x) noexcept {
     if (self_) self_->apply(x);
   }
@@ -300,12 +322,15 @@ class AnyTrajectoryFilter : public Pipeable {
   /// @brief The identity filter.
   AnyTrajectoryFilter() = default;
   /// @brief Holds a copy of `filter`.
+  /// @param filter the trajectory filter
   template <class F>
     requires(!std::same_as<std::remove_cvref_t<F>, AnyTrajectoryFilter> &&
              requires(const F& f, const Recording& r) { f.apply(r); } && TrajectoryFilter<F>)
   AnyTrajectoryFilter(F filter)  // NOLINT(google-explicit-constructor)
       : apply_([f = std::move(filter)](const Recording& r) { return f.apply(r); }) {}
   /// @brief Runs the held filter.
+  /// @param recording the recording
+  /// @return the filtered recording (the recording itself if empty())
   [[nodiscard]] Recording apply(const Recording& recording) const {
     return apply_ ? apply_(recording) : recording;
   }
@@ -323,12 +348,15 @@ class AnyPostureFilter : public Pipeable {
   /// @brief The identity filter.
   AnyPostureFilter() = default;
   /// @brief Holds a copy of `filter`.
+  /// @param filter the posture filter
   template <class F>
     requires(!std::same_as<std::remove_cvref_t<F>, AnyPostureFilter> &&
              requires(const F& f, const Matrix& p) { f.apply(p); } && PostureFilter<F>)
   AnyPostureFilter(F filter)  // NOLINT(google-explicit-constructor)
       : apply_([f = std::move(filter)](const Matrix& p) { return f.apply(p); }) {}
   /// @brief Runs the held filter.
+  /// @param points d×T points
+  /// @return the filtered points (the points themselves if empty())
   [[nodiscard]] Matrix apply(const Matrix& points) const {
     return apply_ ? apply_(points) : points;
   }

@@ -232,6 +232,7 @@ class JointMap {
     return found;
   }
 
+  /// @param role the role
   /// @return whether at least one channel plays `role`.
   [[nodiscard]] bool has(Role role) const noexcept {
     return std::any_of(bindings_.begin(), bindings_.end(),
@@ -254,6 +255,7 @@ class JointMap {
       if (b.role == role) exclude(b.channel);
   }
 
+  /// @param channel the row (0 ≤ channel < size())
   /// @return whether filters must leave `channel` untouched.
   [[nodiscard]] bool excluded(Index channel) const noexcept {
     return excluded_[static_cast<std::size_t>(channel)];
