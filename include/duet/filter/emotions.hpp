@@ -252,8 +252,9 @@ inline void require_lambda(double value, const char* where, const char* field) {
 /// is its spine pitch).
 ///
 /// @par Complexity
-/// apply: O(D·(T + p³)) for D channels, T frames and at most p control points per channel (the
-/// spline fit), O(T·D) without smoothing.
+/// apply: O(D·T·log T) for D channels and T frames (a smoothing spline through at most T
+/// control points per channel, O(p) to fit and O(log p) per evaluated frame); O(T·D) without
+/// smoothing.
 /// @ingroup filters
 class Sadness : public Pipeable {
  public:
@@ -400,8 +401,8 @@ static_assert(TrajectoryFilter<Sadness>);
 /// its position limits. A role the skeleton does not bind is skipped.
 ///
 /// @par Complexity
-/// apply: O(D·(T + p³)) for the peak splines (as duet::Sadness) plus O(T³) per head channel for
-/// the spline through all frames (at most; the spline's own cost).
+/// apply: O(D·T·log T) for the peak splines (as duet::Sadness) plus, per head channel, the
+/// smoothing spline through all T frames: O(T) to fit, O(log T) per frame.
 /// @ingroup filters
 class Happiness : public Pipeable {
  public:

@@ -1,3 +1,4 @@
+#include <duet/data/defense.hpp>
 #include <duet/filter/config.hpp>
 
 #include <support/support.hpp>
@@ -107,7 +108,56 @@ factor = 2
   EXPECT_EQ(q(0, 1), 3.0);
 }
 
+TEST(FilterConfigTest, BuildsTheTrajectoryChainAsTheSameFiltersInCode) {
+  const duet::FilterConfig c = duet::parse_filter_config(R"(
+[body]
+exclude = ["HeadYaw"]
+
+[[trajectory]]
+type = "sadness"
+head_pitch_offset = 0.2
+seed = 3
+
+[[trajectory]]
+type = "arcs"
+spline = "akima"
+min_prominence = 0.02
+
+[[trajectory]]
+type = "anger"
+factor = 1.25
+planted = ["left_knee_pitch", "right_knee_pitch"]
+)");
+  duet::JointMap body = duet::nao_joint_map();
+  body.exclude(duet::nao_joint_index("HeadYaw"));
+  const auto in_code =
+      duet::Sadness{{.body = body, .head_pitch_offset = 0.2, .seed = 3}} |
+      duet::Arcs{{.body = body,
+                  .spline = {.kind = duet::SplineKind::Akima},
+                  .peaks = {.min_prominence = 0.02}}} |
+      duet::Anger{{.body = body,
+                   .factor = 1.25,
+                   .planted = {duet::Role::LeftKneePitch, duet::Role::RightKneePitch}}};
+  const duet::Recording take = duet::defense({.seed = 2}).responder;
+  EXPECT_EQ(c.trajectory.apply(take).frames, in_code.apply(take).frames);  // bit for bit
+  EXPECT_NE(c.trajectory.apply(take).frames, take.frames);
+}
+
 TEST(FilterConfigTest, BadFilesNameTheKeyAndLine) {
+  EXPECT_TRUE(rejects("[[trajectory]]\ntype = \"sadness\"\nhead_pitch_offst = 0.2\n",
+                      {"line 3", "trajectory[0].head_pitch_offst", "not a setting"}));
+  EXPECT_TRUE(rejects("[[trajectory]]\ntype = \"anger\"\nplanted = [\"left_foot\"]\n",
+                      {"line 3", "trajectory[0].planted", "unknown role \"left_foot\""}));
+  EXPECT_TRUE(rejects("[[trajectory]]\ntype = \"arcs\"\nspline = \"bezier\"\n",
+                      {"line 3", "trajectory[0].spline", "\"bezier\""}));
+  EXPECT_TRUE(rejects("[[trajectory]]\ntype = \"sadness\"\nsmooth = 1\n",
+                      {"line 3", "trajectory[0].smooth", "true or false"}));
+  EXPECT_TRUE(rejects("[[trajectory]]\ntype = \"sadness\"\nsmoothing_lambda = nan\n",
+                      {"line 3", "trajectory[0].smoothing_lambda", "is nan"}));
+  // Settings valid one by one but not together: the filter's own check, with the table's line.
+  EXPECT_TRUE(rejects(
+      "\n[[trajectory]]\ntype = \"sadness\"\nhead_sway_min_period = 9\nhead_sway_max_period = 3\n",
+      {"line 2", "trajectory[0]", "not a valid sadness filter", "head_sway"}));
   EXPECT_TRUE(rejects("[body]\npreset = \"nao\"\n[body.roles]\nneck_tilt = \"HeadPitch\"\n",
                       {"test.toml line 4", "body.roles.neck_tilt", "not a role"}));
   EXPECT_TRUE(rejects("[body]\nexclude = [\"HeadYaw\", \"elbow\"]\n",
