@@ -147,16 +147,6 @@ class ConfigTable {
     return out;
   }
 
-  /// A role named by the string at `key`, or nothing if absent.
-  std::optional<Role> role(std::string_view key) {
-    const toml::node* n = table_.get(key);
-    const std::optional<std::string> name = string(key);
-    if (!name) return std::nullopt;
-    const std::optional<Role> r = role_from_name(*name);
-    if (!r) fail(n->source(), key, message("names the unknown role \"", *name, "\"", role_hint()));
-    return r;
-  }
-
   /// The roles named by the array at `key`, or `fallback` if absent.
   std::vector<Role> roles(std::string_view key, std::vector<Role> fallback) {
     if (table_.get(key) == nullptr) {
@@ -226,6 +216,12 @@ inline double non_negative_number(ConfigTable& t, std::string_view key, double f
 }
 inline double finite_number(ConfigTable& t, std::string_view key, double fallback) {
   return t.number(key, fallback, [](double v) { return std::isfinite(v); }, "a finite number");
+}
+/// A spline penalty: λ ≥ 0, or negative for the GCV choice; never +∞ (NaN is refused too).
+inline double penalty_number(ConfigTable& t, std::string_view key, double fallback) {
+  return t.number(key, fallback,
+                  [](double v) { return v != std::numeric_limits<double>::infinity(); },
+                  "a finite number; negative = by GCV");
 }
 
 /// The `[body]` table: a preset or channel names, limits, role bindings, exclusions.
@@ -392,8 +388,7 @@ inline SplineParams read_spline(ConfigTable& t, SplineParams p) {
              message("is \"", *kind, "\" (expected natural, clamped, not_a_knot, akima, "
                      "catmull_rom or penalized)"));
   }
-  p.lambda = t.number("lambda", p.lambda, [](double v) { return v != std::numeric_limits<double>::infinity(); },
-                      "a finite number; negative = by GCV");
+  p.lambda = penalty_number(t, "lambda", p.lambda);
   p.start_slope = finite_number(t, "start_slope", p.start_slope);
   p.end_slope = finite_number(t, "end_slope", p.end_slope);
   return p;
@@ -410,9 +405,7 @@ inline AnyTrajectoryFilter read_trajectory_filter(ConfigTable& t, const std::str
   if (type == "denoise") {
     Denoise::Params p;
     p.body = body;
-    p.lambda = t.number("lambda", p.lambda,
-                        [](double v) { return v != std::numeric_limits<double>::infinity(); },
-                        "a finite number; negative = by GCV");
+    p.lambda = penalty_number(t, "lambda", p.lambda);
     return done(Denoise(p));
   }
   if (type == "arcs") {
@@ -447,9 +440,7 @@ inline AnyTrajectoryFilter read_trajectory_filter(ConfigTable& t, const std::str
     p.shoulder_pitch_offset =
         non_negative_number(t, "shoulder_pitch_offset", p.shoulder_pitch_offset);
     p.smooth = t.boolean("smooth", p.smooth);
-    p.smoothing_lambda = t.number("smoothing_lambda", p.smoothing_lambda,
-                                  [](double v) { return v != std::numeric_limits<double>::infinity(); },
-                                  "a finite number; negative = by GCV");
+    p.smoothing_lambda = penalty_number(t, "smoothing_lambda", p.smoothing_lambda);
     p.min_prominence = non_negative_number(t, "min_prominence", p.min_prominence);
     p.max_knot_gap = non_negative_number(t, "max_knot_gap", p.max_knot_gap);
     p.seed = static_cast<std::uint64_t>(t.integer("seed", static_cast<std::int64_t>(p.seed), 0));
@@ -458,9 +449,7 @@ inline AnyTrajectoryFilter read_trajectory_filter(ConfigTable& t, const std::str
   if (type == "happiness") {
     Happiness::Params p;
     p.body = body;
-    p.head_lambda = t.number("head_lambda", p.head_lambda,
-                             [](double v) { return v != std::numeric_limits<double>::infinity(); },
-                             "a finite number; negative = by GCV");
+    p.head_lambda = penalty_number(t, "head_lambda", p.head_lambda);
     p.head_pitch_target = finite_number(t, "head_pitch_target", p.head_pitch_target);
     p.head_pitch_weight = t.number("head_pitch_weight", p.head_pitch_weight,
                                    [](double v) { return v >= 0.0 && v <= 1.0; }, "in [0, 1]");
@@ -469,9 +458,7 @@ inline AnyTrajectoryFilter read_trajectory_filter(ConfigTable& t, const std::str
                             [](double v) { return v >= 0.0 && v <= 1.0; }, "in [0, 1]");
     p.shoulder_roll_offset = non_negative_number(t, "shoulder_roll_offset", p.shoulder_roll_offset);
     p.smooth = t.boolean("smooth", p.smooth);
-    p.smoothing_lambda = t.number("smoothing_lambda", p.smoothing_lambda,
-                                  [](double v) { return v != std::numeric_limits<double>::infinity(); },
-                                  "a finite number; negative = by GCV");
+    p.smoothing_lambda = penalty_number(t, "smoothing_lambda", p.smoothing_lambda);
     p.min_prominence = non_negative_number(t, "min_prominence", p.min_prominence);
     p.max_knot_gap = non_negative_number(t, "max_knot_gap", p.max_knot_gap);
     return done(Happiness(p));
