@@ -30,7 +30,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <numeric>
 #include <string>
@@ -113,24 +112,6 @@ void plot_channels(const std::string& title, const Recording& before, const Reco
     ++k;
   }
   duet_examples::write_svg(plot, file.string());
-}
-
-void write_csv(const Recording& r, const std::filesystem::path& file) {
-  std::ofstream out(file);
-  if (!out) throw duet::InvalidArgument("emotions: cannot write " + file.string());
-  out << "time";
-  for (const std::string& c : r.channels) out << ',' << c;
-  out << '\n';
-  char buffer[32];
-  for (Index t = 0; t < r.size(); ++t) {
-    std::snprintf(buffer, sizeof buffer, "%.3f", static_cast<double>(t) * r.frame_period);
-    out << buffer;
-    for (Index c = 0; c < r.dimension(); ++c) {
-      std::snprintf(buffer, sizeof buffer, "%.6f", r.frames(c, t));
-      out << ',' << buffer;
-    }
-    out << '\n';
-  }
 }
 
 // A knee raise for the secondary action (thesis figure 5.6): the standing robot lifts its
@@ -237,7 +218,7 @@ int main(int argc, char** argv) try {
     if (row.name != "plain")
       plot_channels(row.name + ": the most-changed joints", take.responder, filtered,
                     std::filesystem::path(out) / (file + ".svg"));
-    write_csv(response, std::filesystem::path(out) / (file + ".csv"));
+    duet::write_csv(response, std::filesystem::path(out) / (file + ".csv"));
   }
   std::printf("\nwrote %zu SVG plots and %zu CSV files to %s\n", rows.size() - 1, rows.size(),
               out.c_str());

@@ -4,7 +4,8 @@
 set -euo pipefail
 
 duet_packages=(g++ clang cmake ninja-build libeigen3-dev libnanoflann-dev libspectra-dev
-               libgtest-dev libbenchmark-dev libcli11-dev libtomlplusplus-dev doxygen)
+               libgtest-dev libbenchmark-dev libcli11-dev libtomlplusplus-dev libsqlite3-dev
+               libclang-rt-14-dev doxygen)
 
 duet_missing=()
 for package in "${duet_packages[@]}"; do

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds and runs every test: with g++ (also checking that every public header compiles on
 # its own, building the benchmarks, and building the Doxygen docs with warnings as errors),
-# with clang++, and once
+# with clang++ (also running each libFuzzer target for 30 s), and once
 # more with g++ under AddressSanitizer + UndefinedBehaviorSanitizer. Warnings are errors.
 # Build trees go to build/<name>; DUET_DATA names the reference-data folder
 # (default ../shared/data beside the checkout).
@@ -31,8 +31,10 @@ run() {  # run NAME CMAKE-ARGS...: configure, build and test one build tree
 run gcc -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
   -DCMAKE_VERIFY_INTERFACE_HEADER_SETS=ON -DDUET_BUILD_BENCHMARKS=ON -DDUET_BUILD_DOCS=ON
+# The clang build also builds the libFuzzer targets and runs each for DUET_FUZZ_SECONDS (30).
 run clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -DNDEBUG" -DDUET_BUILD_BENCHMARKS=OFF -DDUET_BUILD_DOCS=OFF
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -DNDEBUG" -DDUET_BUILD_BENCHMARKS=OFF -DDUET_BUILD_DOCS=OFF \
+  -DDUET_BUILD_FUZZERS=ON
 sanitize="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
 run sanitize -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
   -DCMAKE_CXX_FLAGS="$sanitize" -DCMAKE_EXE_LINKER_FLAGS="$sanitize" \

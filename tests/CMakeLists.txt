@@ -39,7 +39,10 @@ add_executable(duet_unit_tests
   unit/data/scenarios_test.cpp
   unit/robot/nao_test.cpp
   unit/robot/joint_map_test.cpp
+  unit/robot/kinect_test.cpp
   unit/io/hhi_test.cpp
+  unit/io/csv_test.cpp
+  unit/io/bvh_test.cpp
   unit/filter/body_frame_test.cpp
   unit/filter/filter_test.cpp
   unit/filter/spline_test.cpp
@@ -53,7 +56,9 @@ add_executable(duet_unit_tests
   unit/filter/secondary_action_test.cpp
   unit/filter/emotions_test.cpp
   unit/filter/chain_test.cpp
-  unit/model/filtered_model_test.cpp)
+  unit/filter/filter_serialization_test.cpp
+  unit/model/filtered_model_test.cpp
+  unit/model/serialization_test.cpp)
 target_include_directories(duet_unit_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 # Every translation unit agrees on EIGEN_RUNTIME_NO_MALLOC (an ODR matter): tests of
 # allocation-free steps switch Eigen's malloc check on around them; elsewhere it stays off.
@@ -65,6 +70,10 @@ if(TARGET duet::config)  # the configuration-file loader, when toml++ is install
   target_sources(duet_unit_tests PRIVATE unit/filter/config_test.cpp)
   target_link_libraries(duet_unit_tests PRIVATE duet::config)
 endif()
+if(TARGET duet::store)  # the behavior store, when SQLite is installed
+  target_sources(duet_unit_tests PRIVATE unit/store/sqlite_store_test.cpp)
+  target_link_libraries(duet_unit_tests PRIVATE duet::store)
+endif()
 gtest_discover_tests(duet_unit_tests DISCOVERY_TIMEOUT 60)
 
 # Real-time path: every translation unit agrees on EIGEN_RUNTIME_NO_MALLOC (an ODR matter),
@@ -74,6 +83,15 @@ target_include_directories(duet_realtime_tests PRIVATE "${CMAKE_CURRENT_SOURCE_D
 target_compile_definitions(duet_realtime_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 target_link_libraries(duet_realtime_tests PRIVATE duet::duet duet_warnings GTest::gtest_main)
 gtest_discover_tests(duet_realtime_tests DISCOVERY_TIMEOUT 60)
+
+# The live server against real loopback sockets (examples/live/): disconnects, malformed and
+# truncated packets, a client that never reads.
+if(TARGET duet_live)
+  add_executable(duet_live_tests examples/live_server_test.cpp)
+  target_include_directories(duet_live_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+  target_link_libraries(duet_live_tests PRIVATE duet_live duet_warnings GTest::gtest_main)
+  gtest_discover_tests(duet_live_tests DISCOVERY_TIMEOUT 60)
+endif()
 
 # The README's usage example, cut out of README.md and compiled, so the README cannot rot.
 file(READ "${PROJECT_SOURCE_DIR}/README.md" duet_readme)

@@ -28,6 +28,8 @@
 #include <duet/filter/secondary_action.hpp>
 #include <duet/filter/smoothing.hpp>
 #include <duet/filter/spline.hpp>
+#include <duet/io/bvh.hpp>
+#include <duet/io/csv.hpp>
 #include <duet/io/hhi.hpp>
 #include <duet/map/esn.hpp>
 #include <duet/map/linear.hpp>
@@ -36,6 +38,7 @@
 #include <duet/model/baselines.hpp>
 #include <duet/model/evaluation.hpp>
 #include <duet/model/interaction_model.hpp>
+#include <duet/model/serialization.hpp>
 #include <duet/model/session.hpp>
 #include <duet/reduce/isomap.hpp>
 #include <duet/reduce/lle.hpp>
@@ -44,5 +47,6 @@
 #include <duet/reduce/pca.hpp>
 #include <duet/reduce/quality.hpp>
 #include <duet/robot/joint_map.hpp>
+#include <duet/robot/kinect.hpp>
 #include <duet/robot/nao.hpp>
 #include <duet/version.hpp>

@@ -186,3 +186,28 @@ static_assert(std::default_initializable<duet::JointLimits> &&
               std::default_initializable<duet::Sadness> &&
               std::default_initializable<duet::Exaggeration> &&
               std::default_initializable<duet::SecondaryAction>);
+
+// What a model file can hold (duet::Serializable): every reducer, mapper, expander, filter
+// (frame, trajectory, posture), chain and holder of the library and the models composed of
+// them; not an archetype without a serialize member.
+static_assert(duet::Serializable<duet::Pca> && duet::Serializable<duet::Lle> &&
+              duet::Serializable<duet::Isomap> && duet::Serializable<duet::ManifoldSculpting>);
+static_assert(duet::Serializable<duet::Linear> && duet::Serializable<duet::Mlp> &&
+              duet::Serializable<duet::Esn> && duet::Serializable<duet::Windowed<duet::Esn>>);
+static_assert(duet::Serializable<duet::KnnExpander> && duet::Serializable<duet::LinearExpander> &&
+              duet::Serializable<duet::NeighborProjector>);
+static_assert(duet::Serializable<duet::JointLimits> && duet::Serializable<duet::MovingMean> &&
+              duet::Serializable<duet::OneEuro> && duet::Serializable<duet::AnyFrameFilter> &&
+              duet::Serializable<duet::FilterChain<duet::OneEuro, duet::JointLimits>>);
+static_assert(duet::Serializable<Model>);
+static_assert(duet::Serializable<duet::InteractionModel<duet::Isomap, duet::Windowed<duet::Mlp>,
+                                                        duet::LinearExpander, duet::Lle>>);
+static_assert(!duet::Serializable<archetype::Reducer> && !duet::Serializable<archetype::Mapper>);
+static_assert(duet::Serializable<duet::Denoise> && duet::Serializable<duet::Arcs> &&
+              duet::Serializable<duet::Anticipation> && duet::Serializable<duet::SecondaryAction>);
+static_assert(duet::Serializable<duet::Sadness> && duet::Serializable<duet::Happiness> &&
+              duet::Serializable<duet::Anger> && duet::Serializable<duet::Exaggeration>);
+static_assert(duet::Serializable<duet::TrajectoryChain<duet::Sadness, duet::Arcs>> &&
+              duet::Serializable<duet::PostureChain<duet::Exaggeration, duet::Exaggeration>>);
+static_assert(duet::Serializable<duet::AnyTrajectoryFilter> &&
+              duet::Serializable<duet::AnyPostureFilter>);

@@ -3,6 +3,7 @@
 /// @file
 /// @brief duet::KnnExpander: from a low-dimensional posture point back to a full frame.
 
+#include <duet/core/detail/archive.hpp>
 #include <duet/core/concepts.hpp>
 #include <duet/expand/detail/neighbor_map.hpp>
 
@@ -101,6 +102,16 @@ class KnnExpander {
   [[nodiscard]] Index size() const noexcept { return map_.size(); }
   /// @return the settings.
   [[nodiscard]] const Params& params() const noexcept { return params_; }
+
+  /// @cond internal
+  static constexpr std::string_view serial_name = "KnnExpander";  // @ref page_model_files
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(params_.k, params_.regularization, params_.refinements, params_.cache);
+    ar.validate([&] { KnnExpander check(params_); });
+    map_.serialize(ar, settings(), "KnnExpander");
+  }
+  /// @endcond
 
  private:
   [[nodiscard]] detail::NeighborMapSettings settings() const noexcept {

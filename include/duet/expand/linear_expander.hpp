@@ -3,6 +3,7 @@
 /// @file
 /// @brief duet::LinearExpander: from a low-dimensional point back to a frame by one affine map.
 
+#include <duet/core/detail/archive.hpp>
 #include <duet/core/concepts.hpp>
 #include <duet/core/detail/affine_least_squares.hpp>
 #include <duet/core/recording.hpp>
@@ -69,6 +70,16 @@ class LinearExpander {
   [[nodiscard]] const Matrix& map() const noexcept { return map_; }
   /// @return the fitted offset b (D values).
   [[nodiscard]] const Vector& offset() const noexcept { return offset_; }
+
+  /// @cond internal
+  static constexpr std::string_view serial_name = "LinearExpander";  // @ref page_model_files
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(map_, offset_);
+    ar.check(offset_.size() == map_.rows(), "LinearExpander has ", map_.rows(),
+             " output rows but ", offset_.size(), " offsets (expected as many)");
+  }
+  /// @endcond
 
  private:
   Matrix map_;

@@ -3,6 +3,7 @@
 /// @file
 /// @brief duet::NeighborProjector: projects unseen frames into a learned embedding.
 
+#include <duet/core/detail/archive.hpp>
 #include <duet/core/types.hpp>
 #include <duet/expand/detail/neighbor_map.hpp>
 
@@ -71,6 +72,16 @@ class NeighborProjector {
   [[nodiscard]] Index dimension() const noexcept { return map_.target_dimension(); }
   /// @return the settings.
   [[nodiscard]] const Params& params() const noexcept { return params_; }
+
+  /// @cond internal
+  static constexpr std::string_view serial_name = "NeighborProjector";  // @ref page_model_files
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(params_.k, params_.regularization, params_.refinements, params_.cache);
+    ar.validate([&] { NeighborProjector check(params_); });
+    map_.serialize(ar, settings(), "NeighborProjector");
+  }
+  /// @endcond
 
  private:
   [[nodiscard]] detail::NeighborMapSettings settings() const noexcept {

@@ -4,6 +4,7 @@
 /// @brief duet::Anticipation: a behaviour that first draws back against its coming movement,
 /// then swings into it (thesis 5.1.3, fig. 5.2).
 
+#include <duet/core/detail/archive.hpp>
 #include <duet/core/error.hpp>
 #include <duet/core/recording.hpp>
 #include <duet/core/types.hpp>
@@ -12,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string_view>
 
 namespace duet {
 
@@ -93,6 +95,17 @@ class Anticipation : public Pipeable {
     detail::require_body(recording, params_.body, "Anticipation::key_frame");
     return find_key(recording);
   }
+
+  /// @cond internal
+  static constexpr std::string_view serial_name = "Anticipation";  // @ref page_model_files
+  // The settings; reading rebuilds the filter through its constructor.
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(params_.body, params_.search_seconds, params_.amount, params_.back_fraction,
+       params_.key_fraction);
+    if constexpr (Archive::loading) ar.validate([&] { *this = Anticipation(params_); });
+  }
+  /// @endcond
 
   /// @brief Replaces the start of the recording, up to the key frame, by the anticipating swing.
   /// @param recording the recording: the body's channels (names too, if both name them)

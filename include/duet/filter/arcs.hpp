@@ -4,6 +4,7 @@
 /// @brief duet::Arcs: every joint's curve redrawn as a spline through its extremes (thesis
 /// 5.1.5, fig. 5.5).
 
+#include <duet/core/detail/archive.hpp>
 #include <duet/core/error.hpp>
 #include <duet/core/recording.hpp>
 #include <duet/core/types.hpp>
@@ -14,7 +15,9 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
+#include <string_view>
 #include <vector>
 
 namespace duet {
@@ -109,6 +112,19 @@ class Arcs : public Pipeable {
     detail::finish_joint_filter(recording, out, params_.body);
     return out;
   }
+
+ /// @cond internal
+  static constexpr std::string_view serial_name = "Arcs";  // @ref page_model_files
+  // The settings; reading rebuilds the filter through its constructor (λ may be −∞: GCV).
+  template <class Archive>
+  void serialize(Archive& ar) {
+    SplineParams& s = params_.spline;
+    ar(params_.body, detail::enumeration(s.kind, static_cast<std::int32_t>(SplineKind::Penalized) + 1),
+       s.start_slope, s.end_slope, detail::AnyDouble{s.lambda}, params_.peaks.endpoints,
+       params_.peaks.turning_points, params_.peaks.min_prominence);
+    if constexpr (Archive::loading) ar.validate([&] { *this = Arcs(params_); });
+  }
+  /// @endcond
 
  private:
   Params params_{};

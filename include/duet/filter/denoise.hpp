@@ -4,6 +4,7 @@
 /// @brief duet::Denoise: the noise filtering every recorded behaviour gets before it is used
 /// (thesis 5.1.1): a smoothing spline over time on every channel.
 
+#include <duet/core/detail/archive.hpp>
 #include <duet/core/error.hpp>
 #include <duet/core/recording.hpp>
 #include <duet/core/types.hpp>
@@ -14,6 +15,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <string_view>
 #include <vector>
 
 namespace duet {
@@ -98,6 +100,16 @@ class Denoise : public Pipeable {
     detail::finish_joint_filter(recording, out, params_.body);
     return out;
   }
+
+ /// @cond internal
+  static constexpr std::string_view serial_name = "Denoise";  // @ref page_model_files
+  // The settings; reading rebuilds the filter through its constructor (λ may be −∞: GCV).
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(params_.body, detail::AnyDouble{params_.lambda});
+    if constexpr (Archive::loading) ar.validate([&] { *this = Denoise(params_); });
+  }
+  /// @endcond
 
  private:
   Params params_{};

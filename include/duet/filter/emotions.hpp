@@ -6,6 +6,7 @@
 /// the skeleton's roles; plus the two measures they are judged by, mean_absolute_velocity() and
 /// role_trajectory().
 
+#include <duet/core/detail/archive.hpp>
 #include <duet/core/error.hpp>
 #include <duet/core/random.hpp>
 #include <duet/core/recording.hpp>
@@ -21,6 +22,7 @@
 #include <cstdint>
 #include <numbers>
 #include <span>
+#include <string_view>
 #include <vector>
 
 namespace duet {
@@ -367,6 +369,20 @@ class Sadness : public Pipeable {
     return out;
   }
 
+ /// @cond internal
+  static constexpr std::string_view serial_name = "Sadness";  // @ref page_model_files
+  // The settings; reading rebuilds the filter through its constructor.
+  template <class Archive>
+  void serialize(Archive& ar) {
+    Params& p = params_;
+    ar(p.body, p.head_pitch_offset, p.max_head_pitch, p.head_sway_amplitude,
+       p.head_sway_min_period, p.head_sway_max_period, p.torso_pitch_offset,
+       p.shoulder_pitch_offset, p.smooth, p.smoothing_lambda, p.min_prominence, p.max_knot_gap,
+       p.seed);
+    if constexpr (Archive::loading) ar.validate([&] { *this = Sadness(params_); });
+  }
+  /// @endcond
+
  private:
   Params params_;
 };
@@ -486,6 +502,19 @@ class Happiness : public Pipeable {
     detail::finish_joint_filter(recording, out, body);
     return out;
   }
+
+ /// @cond internal
+  static constexpr std::string_view serial_name = "Happiness";  // @ref page_model_files
+  // The settings; reading rebuilds the filter through its constructor.
+  template <class Archive>
+  void serialize(Archive& ar) {
+    Params& p = params_;
+    ar(p.body, p.head_lambda, p.head_pitch_target, p.head_pitch_weight, p.head_pitch_range,
+       p.straighten, p.shoulder_roll_offset, p.smooth, p.smoothing_lambda, p.min_prominence,
+       p.max_knot_gap);
+    if constexpr (Archive::loading) ar.validate([&] { *this = Happiness(params_); });
+  }
+  /// @endcond
 
  private:
   Params params_;
@@ -620,6 +649,19 @@ class Anger : public Pipeable {
     detail::finish_joint_filter(recording, out, body);
     return out;
   }
+
+  /// @cond internal
+  static constexpr std::string_view serial_name = "Anger";  // @ref page_model_files
+  // The settings; reading rebuilds the filter through its constructor.
+  template <class Archive>
+  void serialize(Archive& ar) {
+    Params& p = params_;
+    ar(p.body, p.factor, p.trend_seconds, p.max_gain);
+    detail::archive_roles(ar, p.planted);
+    ar(p.head_raise, p.head_pitch_bound, p.shoulder_roll_offset);
+    if constexpr (Archive::loading) ar.validate([&] { *this = Anger(params_); });
+  }
+  /// @endcond
 
   /// @brief The planted channels: those bound to a role in `Params::planted`.
   /// @param channels the channel count (used when the body is empty, which plants nothing)

@@ -3,12 +3,14 @@
 /// @file
 /// @brief duet::Exaggeration: moves posture-space points away from a centre (thesis 5.1.4).
 
+#include <duet/core/detail/archive.hpp>
 #include <duet/core/error.hpp>
 #include <duet/core/recording.hpp>
 #include <duet/core/types.hpp>
 #include <duet/filter/filter.hpp>
 
 #include <cmath>
+#include <string_view>
 #include <utility>
 
 namespace duet {
@@ -76,6 +78,17 @@ class Exaggeration : public Pipeable {
 
   /// @return the settings.
   [[nodiscard]] const Params& params() const noexcept { return params_; }
+
+  /// @cond internal
+  static constexpr std::string_view serial_name = "Exaggeration";  // @ref page_model_files
+  // The settings (an empty centre is the 0×1 vector); reading rebuilds the filter through its
+  // constructor.
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(params_.factor, params_.centre);
+    if constexpr (Archive::loading) ar.validate([&] { *this = Exaggeration(std::move(params_)); });
+  }
+  /// @endcond
 
  private:
   Params params_{};

@@ -4,6 +4,7 @@
 /// @brief The three kinds of filter (frame, trajectory, posture), their composition with `|`,
 /// type-erased holders, and the rules every joint-space filter keeps (limits, exclusions).
 
+#include <duet/core/detail/archive.hpp>
 #include <duet/core/error.hpp>
 #include <duet/core/recording.hpp>
 #include <duet/core/types.hpp>
@@ -11,11 +12,15 @@
 
 #include <algorithm>
 #include <concepts>
-#include <functional>
+#include <cstddef>
+#include <cstdint>
 #include <memory>
+#include <string>
+#include <string_view>
 #include <tuple>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 namespace duet {
 
@@ -68,6 +73,78 @@ template <class... Fs>
 class FilterChain;
 template <class... Fs>
 class TrajectoryChain;
+class AnyFrameFilter;
+class AnyTrajectoryFilter;
+class AnyPostureFilter;
+
+namespace detail {
+/// The tag a filter carries inside a model file: `F::serial_tag` (every FilterChain is
+/// "FilterChain", every TrajectoryChain "TrajectoryChain", every PostureChain "PostureChain",
+/// whatever their stages) or else its signature.
+template <class F>
+std::string frame_tag() {
+  if constexpr (requires { F::serial_tag; })
+    return std::string(F::serial_tag);
+  else
+    return signature<F>();
+}
+
+/// Writes or reads one tagged filter (a chain's stage): its tag, then its fields. A holder
+/// (AnyFrameFilter, AnyTrajectoryFilter, AnyPostureFilter) writes its held filter's tag itself.
+template <class Archive, class F>
+void archive_stage(Archive& ar, F& f, std::size_t stage) {
+  if constexpr (std::same_as<F, AnyFrameFilter> || std::same_as<F, AnyTrajectoryFilter> ||
+                std::same_as<F, AnyPostureFilter>) {
+    ar(f);
+  } else {
+    const std::string expected = frame_tag<F>();
+    std::string tag = expected;
+    const std::size_t at = ar.offset();
+    ar(tag);
+    if constexpr (Archive::loading)
+      if (tag != expected)
+        ar.fail_at(at, "filter chain stage ", stage, " is \"", tag, "\" (expected \"", expected,
+                   "\")");
+    ar(f);
+  }
+}
+
+/// A chain's type signature, e.g. "TrajectoryChain<Denoise,Arcs>".
+template <class... Fs>
+std::string chain_signature(std::string_view name) {
+  std::string s = std::string(name) + "<";
+  std::size_t i = 0;
+  ((s += (i++ ? "," : "") + signature<Fs>()), ...);
+  return s + ">";
+}
+
+/// Writes or reads a chain of `sizeof...(Fs)` stages: the stage count (u32, checked against
+/// the chain's), then every stage tagged (the form a holder reads back).
+template <class Archive, class... Fs>
+void archive_chain(Archive& ar, std::tuple<Fs...>& stages) {
+  std::uint32_t count = sizeof...(Fs);
+  const std::size_t at = ar.offset();
+  ar(count);
+  if constexpr (Archive::loading)
+    if (count != sizeof...(Fs))
+      ar.fail_at(at, "filter chain has ", count, " stages (expected ", sizeof...(Fs), ")");
+  std::size_t i = 0;
+  std::apply([&](auto&... s) { (archive_stage(ar, s, i++), ...); }, stages);
+}
+
+/// Writes or reads a list of roles: its count (u64, bounded by the bytes left), then each
+/// role as an enumeration of duet::role_count.
+template <class Archive>
+void archive_roles(Archive& ar, std::vector<Role>& roles) {
+  if constexpr (Archive::loading) {
+    roles.assign(ar.length(4, "a list of roles"), Role{});
+  } else {
+    const std::uint64_t count = roles.size();
+    ar(count);
+  }
+  for (Role& r : roles) ar(enumeration(r, static_cast<std::int32_t>(role_count)));
+}
+}  // namespace detail
 template <class... Fs>
 class PostureChain;
 
@@ -159,6 +236,20 @@ class FilterChain : public Pipeable {
   /// @return the stages.
   [[nodiscard]] const std::tuple<Fs...>& stages() const noexcept { return stages_; }
 
+  /// @cond internal
+  static constexpr std::string_view serial_tag = "FilterChain";  // @ref page_model_files
+  static std::string serial_signature()
+    requires(detail::Archivable<Fs> && ...)
+  {
+    return detail::chain_signature<Fs...>("FilterChain");
+  }
+  // The stage count, then every stage tagged (the form an AnyFrameFilter reads back).
+  template <class Archive>
+  void serialize(Archive& ar) {
+    detail::archive_chain(ar, stages_);
+  }
+  /// @endcond
+
  private:
   std::tuple<Fs...> stages_;
 };
@@ -192,6 +283,20 @@ class TrajectoryChain : public Pipeable {
   /// @return the stages.
   [[nodiscard]] const std::tuple<Fs...>& stages() const noexcept { return stages_; }
 
+  /// @cond internal
+  static constexpr std::string_view serial_tag = "TrajectoryChain";  // @ref page_model_files
+  static std::string serial_signature()
+    requires(detail::Archivable<Fs> && ...)
+  {
+    return detail::chain_signature<Fs...>("TrajectoryChain");
+  }
+  // The stage count, then every stage tagged (the form an AnyTrajectoryFilter reads back).
+  template <class Archive>
+  void serialize(Archive& ar) {
+    detail::archive_chain(ar, stages_);
+  }
+  /// @endcond
+
  private:
   std::tuple<Fs...> stages_;
 };
@@ -222,6 +327,20 @@ class PostureChain : public Pipeable {
   std::tuple<Fs...> take_stages() const& { return stages_; }
   /// @return the stages.
   [[nodiscard]] const std::tuple<Fs...>& stages() const noexcept { return stages_; }
+
+  /// @cond internal
+  static constexpr std::string_view serial_tag = "PostureChain";  // @ref page_model_files
+  static std::string serial_signature()
+    requires(detail::Archivable<Fs> && ...)
+  {
+    return detail::chain_signature<Fs...>("PostureChain");
+  }
+  // The stage count, then every stage tagged (the form an AnyPostureFilter reads back).
+  template <class Archive>
+  void serialize(Archive& ar) {
+    detail::archive_chain(ar, stages_);
+  }
+  /// @endcond
 
  private:
   std::tuple<Fs...> stages_;
@@ -295,9 +414,29 @@ class AnyFrameFilter : public Pipeable {
   /// @return whether a filter is held (false: the identity).
   [[nodiscard]] bool empty() const noexcept { return self_ == nullptr; }
 
+  /// @cond internal
+  static constexpr std::string_view serial_name = "AnyFrameFilter";  // @ref page_model_files
+  // Saving writes the held filter tagged ("" when empty) and throws InvalidArgument for a
+  // filter that cannot be saved; reading looks the tag up among the library's frame filters
+  // (detail::load_frame_filter in model/detail/filter_registry.hpp, found through the
+  // archive's namespace).
+  template <class Archive>
+  void serialize(Archive& ar) {
+    if constexpr (Archive::loading) {
+      load_frame_filter(ar, *this);
+    } else {
+      if (self_)
+        self_->save(ar);
+      else
+        ar(std::string());
+    }
+  }
+  /// @endcond
+
  private:
   struct Concept {
     virtual ~Concept() = default;
+    virtual void save(detail::Writer& ar) const = 0;
     virtual std::unique_ptr<Concept> clone() const = 0;
     virtual void prepare(Index dim) = 0;
     virtual void reset() noexcept = 0;
@@ -306,6 +445,16 @@ class AnyFrameFilter : public Pipeable {
   template <class F>
   struct Model final : Concept {
     explicit Model(F f) : filter(std::move(f)) {}
+    void save(detail::Writer& ar) const override {
+      if constexpr (detail::Archivable<F>) {
+        ar(detail::frame_tag<F>(), filter);
+      } else {
+        throw InvalidArgument(detail::message(
+            "AnyFrameFilter: the filter held is ", detail::type_name<F>(),
+            ", which a model file cannot hold (expected JointLimits, MovingMean, OneEuro or a "
+            "FilterChain of them)"));
+      }
+    }
     std::unique_ptr<Concept> clone() const override { return std::make_unique<Model>(filter); }
     void prepare(Index dim) override { filter.prepare(dim); }
     void reset() noexcept override { filter.reset(); }
@@ -315,7 +464,8 @@ class AnyFrameFilter : public Pipeable {
   std::unique_ptr<Concept> self_;
 };
 
-/// @brief Any trajectory filter behind one type. Empty, it returns the recording unchanged.
+/// @brief Any trajectory filter behind one type (copies share the held filter, which
+/// apply() never changes). Empty, it returns the recording unchanged.
 /// @ingroup filters
 class AnyTrajectoryFilter : public Pipeable {
  public:
@@ -327,21 +477,63 @@ class AnyTrajectoryFilter : public Pipeable {
     requires(!std::same_as<std::remove_cvref_t<F>, AnyTrajectoryFilter> &&
              requires(const F& f, const Recording& r) { f.apply(r); } && TrajectoryFilter<F>)
   AnyTrajectoryFilter(F filter)  // NOLINT(google-explicit-constructor)
-      : apply_([f = std::move(filter)](const Recording& r) { return f.apply(r); }) {}
+      : self_(std::make_shared<const Model<F>>(std::move(filter))) {}
   /// @brief Runs the held filter.
   /// @param recording the recording
   /// @return the filtered recording (the recording itself if empty())
+  /// @throws duet::Error as the held filter does
   [[nodiscard]] Recording apply(const Recording& recording) const {
-    return apply_ ? apply_(recording) : recording;
+    return self_ ? self_->apply(recording) : recording;
   }
   /// @return whether a filter is held (false: the identity).
-  [[nodiscard]] bool empty() const noexcept { return !apply_; }
+  [[nodiscard]] bool empty() const noexcept { return self_ == nullptr; }
+
+  /// @cond internal
+  static constexpr std::string_view serial_name = "AnyTrajectoryFilter";  // @ref page_model_files
+  // Saving writes the held filter tagged ("" when empty) and throws InvalidArgument for a
+  // filter that cannot be saved; reading looks the tag up among the library's trajectory
+  // filters (detail::load_trajectory_filter in model/detail/filter_registry.hpp, found
+  // through the archive's namespace).
+  template <class Archive>
+  void serialize(Archive& ar) {
+    if constexpr (Archive::loading) {
+      load_trajectory_filter(ar, *this);
+    } else {
+      if (self_)
+        self_->save(ar);
+      else
+        ar(std::string());
+    }
+  }
+  /// @endcond
 
  private:
-  std::function<Recording(const Recording&)> apply_;
+  struct Concept {
+    virtual ~Concept() = default;
+    virtual void save(detail::Writer& ar) const = 0;
+    virtual Recording apply(const Recording& r) const = 0;
+  };
+  template <class F>
+  struct Model final : Concept {
+    explicit Model(F f) : filter(std::move(f)) {}
+    void save(detail::Writer& ar) const override {
+      if constexpr (detail::Archivable<F>) {
+        ar(detail::frame_tag<F>(), filter);
+      } else {
+        throw InvalidArgument(detail::message(
+            "AnyTrajectoryFilter: the filter held is ", detail::type_name<F>(),
+            ", which a model file cannot hold (expected Denoise, Arcs, Anticipation, "
+            "SecondaryAction, Sadness, Happiness, Anger or a TrajectoryChain of them)"));
+      }
+    }
+    Recording apply(const Recording& r) const override { return filter.apply(r); }
+    F filter;
+  };
+  std::shared_ptr<const Concept> self_;
 };
 
-/// @brief Any posture filter behind one type. Empty, it returns the points unchanged.
+/// @brief Any posture filter behind one type (copies share the held filter, which apply()
+/// never changes). Empty, it returns the points unchanged.
 /// @ingroup filters
 class AnyPostureFilter : public Pipeable {
  public:
@@ -353,18 +545,56 @@ class AnyPostureFilter : public Pipeable {
     requires(!std::same_as<std::remove_cvref_t<F>, AnyPostureFilter> &&
              requires(const F& f, const Matrix& p) { f.apply(p); } && PostureFilter<F>)
   AnyPostureFilter(F filter)  // NOLINT(google-explicit-constructor)
-      : apply_([f = std::move(filter)](const Matrix& p) { return f.apply(p); }) {}
+      : self_(std::make_shared<const Model<F>>(std::move(filter))) {}
   /// @brief Runs the held filter.
   /// @param points d×T points
   /// @return the filtered points (the points themselves if empty())
+  /// @throws duet::Error as the held filter does
   [[nodiscard]] Matrix apply(const Matrix& points) const {
-    return apply_ ? apply_(points) : points;
+    return self_ ? self_->apply(points) : points;
   }
   /// @return whether a filter is held (false: the identity).
-  [[nodiscard]] bool empty() const noexcept { return !apply_; }
+  [[nodiscard]] bool empty() const noexcept { return self_ == nullptr; }
+
+  /// @cond internal
+  static constexpr std::string_view serial_name = "AnyPostureFilter";  // @ref page_model_files
+  // As AnyTrajectoryFilter's, with detail::load_posture_filter.
+  template <class Archive>
+  void serialize(Archive& ar) {
+    if constexpr (Archive::loading) {
+      load_posture_filter(ar, *this);
+    } else {
+      if (self_)
+        self_->save(ar);
+      else
+        ar(std::string());
+    }
+  }
+  /// @endcond
 
  private:
-  std::function<Matrix(const Matrix&)> apply_;
+  struct Concept {
+    virtual ~Concept() = default;
+    virtual void save(detail::Writer& ar) const = 0;
+    virtual Matrix apply(const Matrix& p) const = 0;
+  };
+  template <class F>
+  struct Model final : Concept {
+    explicit Model(F f) : filter(std::move(f)) {}
+    void save(detail::Writer& ar) const override {
+      if constexpr (detail::Archivable<F>) {
+        ar(detail::frame_tag<F>(), filter);
+      } else {
+        throw InvalidArgument(detail::message(
+            "AnyPostureFilter: the filter held is ", detail::type_name<F>(),
+            ", which a model file cannot hold (expected Exaggeration or a PostureChain of "
+            "them)"));
+      }
+    }
+    Matrix apply(const Matrix& p) const override { return filter.apply(p); }
+    F filter;
+  };
+  std::shared_ptr<const Concept> self_;
 };
 
 namespace detail {

@@ -4,6 +4,7 @@
 /// @brief duet::JointLimits: the safety stage that keeps every frame inside a robot's position
 /// limits and, optionally, its velocity limits.
 
+#include <duet/core/detail/archive.hpp>
 #include <duet/core/error.hpp>
 #include <duet/core/types.hpp>
 #include <duet/filter/filter.hpp>
@@ -118,6 +119,16 @@ class JointLimits : public Pipeable {
 
   /// @return each channel's largest change per frame (infinite where there is none).
   [[nodiscard]] const Vector& max_step() const noexcept { return step_; }
+
+  /// @cond internal
+  static constexpr std::string_view serial_name = "JointLimits";  // @ref page_model_files
+  // The settings only; reading rebuilds the filter (its state starts fresh).
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(params_.body, params_.frame_period, params_.velocity_scale);
+    if constexpr (Archive::loading) ar.validate([&] { *this = JointLimits(std::move(params_)); });
+  }
+  /// @endcond
 
  private:
   Params params_;

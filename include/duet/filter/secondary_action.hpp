@@ -4,6 +4,7 @@
 /// @brief duet::SecondaryAction: chosen joints of another recording blended into a behaviour
 /// with an influence that rises smoothly and then decays to nothing (thesis 5.1.6).
 
+#include <duet/core/detail/archive.hpp>
 #include <duet/core/error.hpp>
 #include <duet/core/recording.hpp>
 #include <duet/core/types.hpp>
@@ -13,6 +14,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <string_view>
 #include <vector>
 
 namespace duet {
@@ -179,6 +182,21 @@ class SecondaryAction : public Pipeable {
     detail::finish_joint_filter(recording, out, params_.body);
     return out;
   }
+
+ /// @cond internal
+  static constexpr std::string_view serial_name = "SecondaryAction";  // @ref page_model_files
+  // The settings, the source recording whole (frames, period, channel names, layout);
+  // reading rebuilds the filter through its constructor.
+  template <class Archive>
+  void serialize(Archive& ar) {
+    Recording& s = params_.source;
+    ar(params_.body, s.frames, s.frame_period, s.channels,
+       detail::enumeration(s.layout, static_cast<std::int32_t>(ChannelLayout::XyzTriples) + 1));
+    detail::archive_roles(ar, params_.roles);
+    ar(params_.influence, params_.start_seconds, params_.blend_seconds, params_.decay_seconds);
+    if constexpr (Archive::loading) ar.validate([&] { *this = SecondaryAction(params_); });
+  }
+  /// @endcond
 
  private:
   static double smooth_step(double u) noexcept {

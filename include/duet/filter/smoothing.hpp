@@ -3,6 +3,7 @@
 /// @file
 /// @brief Causal smoothing frame filters: duet::MovingMean and the 1€ filter duet::OneEuro.
 
+#include <duet/core/detail/archive.hpp>
 #include <duet/core/error.hpp>
 #include <duet/core/types.hpp>
 #include <duet/filter/filter.hpp>
@@ -81,6 +82,18 @@ class MovingMean : public Pipeable {
 
   /// @return the settings.
   [[nodiscard]] const Params& params() const noexcept { return params_; }
+
+  /// @cond internal
+  static constexpr std::string_view serial_name = "MovingMean";  // @ref page_model_files
+  // The settings only; reading rebuilds the filter (prepare() sizes its state).
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(params_.window);
+    ar.check(params_.window <= (Index{1} << 20), "MovingMean's Params::window is ",
+             params_.window, " (expected at most 2^20 frames in a model file)");
+    if constexpr (Archive::loading) ar.validate([&] { *this = MovingMean(params_); });
+  }
+  /// @endcond
 
  private:
   Params params_{};
@@ -194,6 +207,16 @@ class OneEuro : public Pipeable {
 
   /// @return the settings.
   [[nodiscard]] const Params& params() const noexcept { return params_; }
+
+  /// @cond internal
+  static constexpr std::string_view serial_name = "OneEuro";  // @ref page_model_files
+  // The settings only; reading rebuilds the filter (prepare() sizes its state).
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(params_.rate_hz, params_.min_cutoff_hz, params_.beta, params_.derivative_cutoff_hz);
+    if constexpr (Archive::loading) ar.validate([&] { *this = OneEuro(params_); });
+  }
+  /// @endcond
 
  private:
   Params params_;

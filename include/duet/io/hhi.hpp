@@ -7,6 +7,7 @@
 #include <duet/core/error.hpp>
 #include <duet/core/recording.hpp>
 #include <duet/core/types.hpp>
+#include <duet/io/detail/text.hpp>
 
 #include <Eigen/Core>
 
@@ -16,8 +17,6 @@
 #include <cmath>
 #include <cstddef>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <map>
 #include <optional>
 #include <string>
@@ -30,7 +29,7 @@
 namespace duet {
 
 /// @defgroup io Input and output
-/// @brief Readers of recording files.
+/// @brief Reading and writing recordings: HHI text, CSV and BVH files.
 
 /// @brief What the HHI reader does with an incomplete last line.
 /// @ingroup io
@@ -131,29 +130,10 @@ struct HhiParsed {
   Index lines = 0;                     ///< lines in the file, including a dropped one
 };
 
-/// The text of a field for a message: quoted, and cut after 40 characters.
-inline std::string quoted_field(std::string_view field) {
-  if (field.size() > 40) return "'" + std::string(field.substr(0, 40)) + "…'";
-  return "'" + std::string(field) + "'";
-}
-
-/// Reads a whole file as bytes; throws InvalidArgument if it cannot be read.
-inline std::string read_file_bytes(const std::filesystem::path& path, const char* where) {
-  std::error_code ec;
-  require(std::filesystem::is_regular_file(path, ec), where, "'", path.string(),
-          "' is not a readable file (expected an HHI text file)");
-  std::ifstream in(path, std::ios::binary);
-  require(in.is_open(), where, "cannot open '", path.string(),
-          "' (expected a readable HHI text file)");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  require(!in.bad(), where, "reading '", path.string(), "' failed");
-  return text;
-}
-
 /// Parses one HHI file strictly (see read_hhi_file()).
 inline HhiParsed parse_hhi(const std::filesystem::path& path, const HhiReadOptions& options,
                            const char* where) {
-  const std::string text = read_file_bytes(path, where);
+  const std::string text = read_text_file(path, where, "an HHI text file");
   const std::string file = "'" + path.string() + "'";
   std::vector<double> values;
   std::vector<double> steps;
@@ -432,7 +412,7 @@ inline std::vector<HhiRecording> hhi_catalogue(const std::filesystem::path& data
 
   const fs::path annotation_file = data4_folder / "annotation.txt";
   if (fs::exists(annotation_file, ec)) {
-    const std::string text = detail::read_file_bytes(annotation_file, where);
+    const std::string text = detail::read_text_file(annotation_file, where, "an HHI annotation file");
     const std::string file = "'" + annotation_file.string() + "'";
     std::size_t pos = 0;
     Index line = 0;

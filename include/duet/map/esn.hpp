@@ -4,6 +4,7 @@
 /// @brief duet::Esn: an echo state network (leaky reservoir and ridge readout) that chooses
 /// its own settings by validation.
 
+#include <duet/core/detail/archive.hpp>
 #include <duet/core/concepts.hpp>
 #include <duet/core/detail/parallel.hpp>
 #include <duet/core/error.hpp>
@@ -439,6 +440,48 @@ class Esn {
   [[nodiscard]] const EsnReport& report() const noexcept { return report_; }
   /// @return the settings.
   [[nodiscard]] const Params& params() const noexcept { return params_; }
+
+  /// @cond internal
+  static constexpr std::string_view serial_name = "Esn";  // @ref page_model_files
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(params_.reservoir, params_.spectral_radius, params_.input_scaling, params_.leak_rate,
+       params_.connectivity, params_.bias, params_.ridge, params_.washout, params_.seed,
+       params_.search.candidates, params_.search.validation_fraction, params_.threads);
+    ar.validate([&] { validate(params_); });
+    ar(detail::AnyDouble{report_.spectral_radius}, detail::AnyDouble{report_.leak_rate},
+       detail::AnyDouble{report_.input_scaling}, detail::AnyDouble{report_.ridge},
+       detail::AnyDouble{report_.validation_error}, report_.candidates_tried);
+    detail::EsnCsr& w = reservoir_.w;
+    ar(w.size, w.start, w.column, w.value, reservoir_.input, reservoir_.bias,
+       reservoir_.leak);
+    const Index n = w.size;
+    ar.check(n >= 0 && n <= std::numeric_limits<std::int32_t>::max() &&
+                 (n == 0 ? w.start.size() <= 1 : static_cast<Index>(w.start.size()) == n + 1) &&
+                 w.column.size() == w.value.size() &&
+                 (w.start.empty() ? w.column.empty()
+                                  : w.start.front() == 0 &&
+                                        static_cast<std::size_t>(w.start.back()) ==
+                                            w.column.size()),
+             "Esn's recurrent weights are malformed (", n, " units, ", w.start.size(),
+             " row starts, ", w.column.size(), " columns, ", w.value.size(), " values)");
+    for (std::size_t i = 0; i + 1 < w.start.size(); ++i)
+      ar.check(w.start[i] <= w.start[i + 1], "Esn's row starts decrease at row ", i);
+    for (const std::int32_t c : w.column)
+      ar.check(c >= 0 && c < n, "Esn's recurrent weights name column ", c,
+               " (expected 0 to ", n - 1, ")");
+    ar.check(n == 0 || (reservoir_.leak > 0.0 && reservoir_.leak <= 1.0),
+             "Esn's leak rate is ", reservoir_.leak, " (expected a value in (0, 1])");
+    ar(input_mean_, input_inverse_scale_, readout_input_, readout_state_, readout_bias_);
+    const Index p = input_mean_.size(), q = readout_bias_.size();
+    ar.check(reservoir_.input.rows() == n && reservoir_.input.cols() == p &&
+                 reservoir_.bias.size() == n && input_inverse_scale_.size() == p &&
+                 readout_input_.rows() == q && readout_input_.cols() == p &&
+                 readout_state_.rows() == q && readout_state_.cols() == n &&
+                 (n == 0) == (p == 0) && (p == 0) == (q == 0),
+             "Esn sizes disagree (", n, " units, ", p, " inputs, ", q, " outputs)");
+  }
+  /// @endcond
 
  private:
   static void validate(const Params& params);

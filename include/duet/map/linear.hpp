@@ -3,6 +3,7 @@
 /// @file
 /// @brief duet::Linear: least-squares linear regression with bias, optionally ridge.
 
+#include <duet/core/detail/archive.hpp>
 #include <duet/core/concepts.hpp>
 #include <duet/core/detail/affine_least_squares.hpp>
 #include <duet/map/detail/sequences.hpp>
@@ -134,6 +135,18 @@ class Linear {
   [[nodiscard]] const std::vector<double>& validation_errors() const noexcept {
     return validation_errors_;
   }
+
+  /// @cond internal
+  static constexpr std::string_view serial_name = "Linear";  // @ref page_model_files
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(params_.ridge, params_.ridge_grid);
+    ar.validate([&] { Linear check(params_); });
+    ar(weights_, bias_, detail::AnyDouble{ridge_}, validation_errors_);
+    ar.check(bias_.size() == weights_.rows(), "Linear has ", weights_.rows(),
+             " weight rows but ", bias_.size(), " biases (expected as many)");
+  }
+  /// @endcond
 
  private:
   // Sums over frames: count, Σx, Σy, Σxxᵀ, Σxyᵀ. Sequences' moments add and subtract.

@@ -4,6 +4,7 @@
 /// @brief duet::Mlp: a multilayer perceptron (tanh hidden layers, linear output) trained by
 /// L-BFGS or Adam, with early stopping on held-out frames.
 
+#include <duet/core/detail/archive.hpp>
 #include <duet/core/concepts.hpp>
 #include <duet/core/detail/parallel.hpp>
 #include <duet/core/error.hpp>
@@ -427,6 +428,46 @@ class Mlp {
   /// @param layer the weight layer, 0 … hidden layers
   /// @return that layer's bias, for standardised data.
   [[nodiscard]] Vector bias(Index layer) const { return net_.bias(theta_, layer); }
+
+  /// @cond internal
+  static constexpr std::string_view serial_name = "Mlp";  // @ref page_model_files
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(params_.hidden, detail::enumeration(params_.solver, 2), params_.max_epochs,
+       params_.weight_decay, params_.learning_rate, params_.batch_size, params_.tolerance,
+       params_.validation_fraction, params_.patience, params_.seed, params_.threads);
+    ar.validate([&] { Mlp check(params_); });
+    ar(report_.hidden, report_.epochs, report_.best_epoch,
+       detail::AnyDouble{report_.training_loss}, detail::AnyDouble{report_.validation_loss},
+       report_.stopped_early, report_.converged);
+    ar(detail::AnyDoubles{report_.loss_curve}, detail::AnyDoubles{report_.validation_curve});
+    std::vector<Index> sizes = net_.sizes();
+    ar(sizes);
+    if constexpr (Archive::loading) {
+      // Layer sizes bounded before MlpNet sums their products: no overflow, no huge layer.
+      ar.check(sizes.empty() || sizes.size() >= 2, "Mlp has ", sizes.size(),
+               " layer sizes (expected none before fit, or at least 2)");
+      Index count = 0;
+      for (std::size_t l = 0; l + 1 < sizes.size(); ++l) {
+        ar.check(sizes[l] >= 1 && sizes[l + 1] >= 1 && sizes[l] < (Index{1} << 31) &&
+                     sizes[l + 1] < (Index{1} << 31),
+                 "Mlp layer size ", l, " is ", sizes[l], " to ", sizes[l + 1],
+                 " (expected 1 to 2^31 - 1)");
+        count += sizes[l + 1] * (sizes[l] + 1);
+        ar.check(count <= static_cast<Index>(ar.remaining() / 8), "Mlp's ", sizes.size(),
+                 " layer sizes need more parameters than the file holds");
+      }
+      net_ = sizes.empty() ? detail::MlpNet{} : detail::MlpNet(sizes);
+    }
+    ar(theta_, x_mean_, x_inverse_scale_, y_mean_, y_scale_);
+    const Index p = input_dimension(), q = output_dimension();
+    ar.check(theta_.size() == net_.parameter_count() && x_mean_.size() == p &&
+                 x_inverse_scale_.size() == p && y_mean_.size() == q && y_scale_.size() == q,
+             "Mlp sizes disagree (", theta_.size(), " parameters for ", net_.parameter_count(),
+             ", standardisation of ", x_mean_.size(), " inputs and ", y_mean_.size(),
+             " outputs for ", p, " and ", q, ")");
+  }
+  /// @endcond
 
  private:
   static void validate(const Params& p, const char* where) {

@@ -3,6 +3,7 @@
 /// @file
 /// @brief duet::Windowed: gives a mapper the last w input frames (a sliding window).
 
+#include <duet/core/detail/archive.hpp>
 #include <duet/core/concepts.hpp>
 #include <duet/core/detail/mirrored_ring.hpp>
 #include <duet/map/linear.hpp>
@@ -120,6 +121,26 @@ class Windowed {
         out.col(t).segment(j * d, d) = frames.col(std::max<Index>(0, t - w + 1 + j));
     return out;
   }
+
+  /// @cond internal
+  static std::string serial_signature() {  // model files (@ref page_model_files)
+    return "Windowed<" + detail::signature<M>() + ">";
+  }
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(params_.window);
+    ar.validate([&] { Windowed check(params_); });
+    ar.check(params_.window <= (Index{1} << 24), "Windowed's Params::window is ",
+             params_.window, " (expected at most 2^24 frames in a model file)");
+    ar(inner_, dimension_);
+    const Index p = inner_.input_dimension();
+    ar.check(dimension_ >= 0 && (p == 0 ? dimension_ == 0
+                                        : dimension_ > 0 && p % dimension_ == 0 &&
+                                              p / dimension_ == params_.window),
+             "Windowed has ", dimension_, " channels and Params::window ", params_.window,
+             " but its inner mapper takes ", p, " inputs (expected channels × window)");
+  }
+  /// @endcond
 
  private:
   Params params_{};

@@ -4,6 +4,7 @@
 /// @brief duet::InteractionModel: learns how a responder answers a user, and answers live.
 
 #include <duet/core/concepts.hpp>
+#include <duet/core/detail/archive.hpp>
 #include <duet/core/error.hpp>
 #include <duet/core/recording.hpp>
 #include <duet/expand/neighbor_projector.hpp>
@@ -352,6 +353,62 @@ class InteractionModel {
   [[nodiscard]] const MapperT& mapper() const noexcept { return mapper_; }
   /// @return the expander.
   [[nodiscard]] const ExpanderT& expander() const noexcept { return expander_; }
+
+  /// @cond internal
+  // Model files (@ref page_model_files): every component, the projectors, the rest pose, the
+  // output filter's settings and the responder's channel names; reading checks that the
+  // components' dimensions chain up, so a loaded model never indexes out of range.
+  static std::string serial_signature() {
+    return "InteractionModel<" + detail::signature<ReducerA>() + "," +
+           detail::signature<MapperT>() + "," + detail::signature<ExpanderT>() + "," +
+           detail::signature<ReducerB>() + ">";
+  }
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(learned_, user_reducer_, responder_reducer_, mapper_, expander_);
+    if constexpr (!OutOfSampleReducer<ReducerA>) ar(user_projector_);
+    if constexpr (!OutOfSampleReducer<ReducerB>) ar(responder_projector_);
+    ar(rest_pose_, output_filter_, responder_template_.frame_period,
+       responder_template_.channels, detail::enumeration(responder_template_.layout, 2));
+    if constexpr (Archive::loading) {
+      responder_template_.frames = Matrix();
+      if (!learned_) return;
+      const Index du = user_reducer_.input_dimension(), pu = user_reducer_.dimension();
+      const Index dr = responder_dimension(), pr = responder_reducer_.dimension();
+      ar.check(du > 0 && pu > 0 && pr > 0 && dr > 0 && mapper_.input_dimension() == pu &&
+                   mapper_.output_dimension() == pr && expander_.input_dimension() == pr &&
+                   rest_pose_.size() == dr && responder_reducer_.input_dimension() == dr,
+               "InteractionModel's parts do not chain up (user ", du, " channels to ", pu,
+               " dimensions, mapper ", mapper_.input_dimension(), " to ",
+               mapper_.output_dimension(), ", expander ", expander_.input_dimension(), " to ",
+               expander_.output_dimension(), ", responder reducer ",
+               responder_reducer_.input_dimension(), " to ", pr, ", rest pose ",
+               rest_pose_.size(), ")");
+      if constexpr (!OutOfSampleReducer<ReducerA>)
+        ar.check(user_projector_.input_dimension() == du && user_projector_.dimension() == pu,
+                 "InteractionModel's user projector maps ", user_projector_.input_dimension(),
+                 " to ", user_projector_.dimension(), " (expected ", du, " to ", pu, ")");
+      if constexpr (!OutOfSampleReducer<ReducerB>)
+        ar.check(responder_projector_.input_dimension() == dr &&
+                     responder_projector_.dimension() == pr,
+                 "InteractionModel's responder projector maps ",
+                 responder_projector_.input_dimension(), " to ",
+                 responder_projector_.dimension(), " (expected ", dr, " to ", pr, ")");
+      ar.check(responder_template_.frame_period > 0.0 &&
+                   (responder_template_.channels.empty() ||
+                    static_cast<Index>(responder_template_.channels.size()) == dr) &&
+                   (responder_template_.layout != ChannelLayout::XyzTriples || dr % 3 == 0),
+               "InteractionModel's responder has frame period ",
+               responder_template_.frame_period, " s, ", responder_template_.channels.size(),
+               " channel names and ", dr, " channels (expected a positive period and one name "
+               "per channel or none)");
+      ar.validate([&] {
+        output_filter_.prepare(dr);
+        output_filter_.reset();
+      });
+    }
+  }
+  /// @endcond
 
  private:
   std::pair<Matrix, Recording> replay(const Recording& user, const SessionParams& params) const {

@@ -4,6 +4,7 @@
 /// @brief duet::Isomap: isometric feature mapping (geodesic distances + classical MDS), exact
 /// over all points or with landmark points.
 
+#include <duet/core/detail/archive.hpp>
 #include <duet/core/concepts.hpp>
 #include <duet/core/detail/parallel.hpp>
 #include <duet/core/detail/signs.hpp>
@@ -650,6 +651,26 @@ class Isomap {
   [[nodiscard]] const std::vector<Index>& landmarks() const noexcept {
     return landmark_indices_;
   }
+
+  /// @cond internal
+  static constexpr std::string_view serial_name = "Isomap";  // @ref page_model_files
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(params_.k, params_.dimension, params_.landmarks, params_.seed, params_.threads);
+    ar.validate([&] { Isomap check(params_); });
+    ar(embedding_, eigenvalues_, landmark_indices_, detail::AnyDouble{residual_variance_},
+       input_dimension_);
+    const Index d = embedding_.rows();
+    ar.check((d == 0 || d == params_.dimension) && eigenvalues_.size() == d &&
+                 input_dimension_ >= 0 && (d == 0) == (input_dimension_ == 0),
+             "Isomap sizes disagree (a ", d, "-row embedding, ", eigenvalues_.size(),
+             " eigenvalues, ", input_dimension_, " channels, Params::dimension ",
+             params_.dimension, ")");
+    for (const Index i : landmark_indices_)
+      ar.check(i >= 0 && i < embedding_.cols(), "Isomap landmark ", i,
+               " is not a frame (expected 0 to ", embedding_.cols() - 1, ")");
+  }
+  /// @endcond
 
  private:
   struct Fitted {

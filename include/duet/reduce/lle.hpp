@@ -3,6 +3,7 @@
 /// @file
 /// @brief duet::Lle: locally linear embedding (Roweis & Saul 2000).
 
+#include <duet/core/detail/archive.hpp>
 #include <duet/core/concepts.hpp>
 #include <duet/core/detail/parallel.hpp>
 #include <duet/core/detail/signs.hpp>
@@ -506,6 +507,24 @@ class Lle {
   [[nodiscard]] const Vector& eigenvalues() const noexcept { return eigenvalues_; }
   /// @return the settings.
   [[nodiscard]] const Params& params() const noexcept { return params_; }
+
+  /// @cond internal
+  static constexpr std::string_view serial_name = "Lle";  // model files (@ref page_model_files)
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(params_.k, params_.dimension, params_.regularization,
+       detail::enumeration(params_.solver, 3), params_.tolerance, params_.max_iterations,
+       params_.threads);
+    ar.validate([&] { Lle check(params_); });
+    ar(embedding_, eigenvalues_, input_dimension_);
+    const Index d = embedding_.rows();
+    ar.check((d == 0 || d == params_.dimension) && eigenvalues_.size() == d &&
+                 input_dimension_ >= 0 && (d == 0) == (input_dimension_ == 0),
+             "Lle sizes disagree (a ", d, "-row embedding, ", eigenvalues_.size(),
+             " eigenvalues, ", input_dimension_, " channels, Params::dimension ",
+             params_.dimension, ")");
+  }
+  /// @endcond
 
  private:
   Params params_{};

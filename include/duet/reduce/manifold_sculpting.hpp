@@ -4,6 +4,7 @@
 /// @brief duet::ManifoldSculpting: iterative non-linear dimensionality reduction that scales
 /// the unwanted dimensions away while restoring every neighbourhood (Gashler et al. 2007).
 
+#include <duet/core/detail/archive.hpp>
 #include <duet/core/concepts.hpp>
 #include <duet/core/detail/parallel.hpp>
 #include <duet/core/error.hpp>
@@ -707,6 +708,24 @@ class ManifoldSculpting {
   [[nodiscard]] const Params& params() const noexcept { return params_; }
   /// @return how the last successful fit ended (all zero before fit).
   [[nodiscard]] const Report& report() const noexcept { return report_; }
+
+  /// @cond internal
+  static constexpr std::string_view serial_name = "ManifoldSculpting";  // @ref page_model_files
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(params_.k, params_.dimension, params_.scale_rate, params_.pca_prealign,
+       params_.tolerance, params_.max_iterations, params_.restarts, params_.seed,
+       params_.threads);
+    ar.validate([&] { ManifoldSculpting check(params_); });
+    ar(embedding_, report_.iterations, detail::AnyDouble{report_.error}, report_.converged,
+       input_dimension_);
+    const Index d = embedding_.rows();
+    ar.check((d == 0 || d == params_.dimension) && input_dimension_ >= 0 &&
+                 (d == 0) == (input_dimension_ == 0),
+             "ManifoldSculpting sizes disagree (a ", d, "-row embedding, ", input_dimension_,
+             " channels, Params::dimension ", params_.dimension, ")");
+  }
+  /// @endcond
 
  private:
   template <int Dim>

@@ -4,6 +4,7 @@
 /// @brief duet::Pca: principal component analysis, the thesis's posture space.
 
 #include <duet/core/concepts.hpp>
+#include <duet/core/detail/archive.hpp>
 #include <duet/core/detail/signs.hpp>
 #include <duet/core/error.hpp>
 #include <duet/core/recording.hpp>
@@ -152,6 +153,22 @@ class Pca {
   [[nodiscard]] const Vector& explained_variance_ratios() const noexcept { return ratios_; }
   /// @return the settings.
   [[nodiscard]] const Params& params() const noexcept { return params_; }
+
+  /// @cond internal
+  static constexpr std::string_view serial_name = "Pca";  // model files (@ref page_model_files)
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(params_.dimension, params_.variance, params_.standardize);
+    ar.validate([&] { Pca check(params_); });
+    ar(embedding_, components_, to_low_, to_high_, mean_, scale_, variances_, ratios_, offset_);
+    const Index d = components_.cols(), n = components_.rows();
+    ar.check(to_low_.rows() == n && to_low_.cols() == d && to_high_.rows() == n &&
+                 to_high_.cols() == d && mean_.size() == n && scale_.size() == n &&
+                 variances_.size() == n && ratios_.size() == n && offset_.size() == d &&
+                 embedding_.rows() == d && (d == 0 || embedding_.cols() > 0),
+             "Pca sizes disagree (expected ", n, " channels and ", d, " components throughout)");
+  }
+  /// @endcond
 
  private:
   Params params_{};

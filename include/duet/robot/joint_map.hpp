@@ -4,6 +4,7 @@
 /// @brief duet::JointMap: which channel of a frame is which body part, its limits, and which
 /// channels filters must leave alone; presets for the Nao and the Kinect-style skeleton.
 
+#include <duet/core/detail/archive.hpp>
 #include <duet/core/error.hpp>
 #include <duet/core/types.hpp>
 #include <duet/robot/nao.hpp>
@@ -283,6 +284,43 @@ class JointMap {
       }
     return count;
   }
+
+  /// @cond internal
+  static constexpr std::string_view serial_name = "JointMap";  // @ref page_model_files
+  // Reading rebuilds the map through its own checks (names, limits, bindings).
+  template <class Archive>
+  void serialize(Archive& ar) {
+    std::vector<std::string> names = channels_;
+    ar(names);
+    JointMap map;
+    if constexpr (Archive::loading) ar.validate([&] { map = JointMap(std::move(names)); });
+    const Index n = Archive::loading ? map.size() : size();
+    for (Index c = 0; c < n; ++c) {
+      ChannelLimit l = Archive::loading ? ChannelLimit{} : limits_[static_cast<std::size_t>(c)];
+      ar(detail::AnyDouble{l.lower}, detail::AnyDouble{l.upper},
+         detail::AnyDouble{l.max_velocity});
+      if constexpr (Archive::loading) ar.validate([&] { map.set_limit(c, l); });
+    }
+    std::uint64_t count = bindings_.size();
+    ar(count);
+    if constexpr (Archive::loading)
+      ar.check(count <= ar.remaining() / 20, "JointMap has ", count,
+               " role bindings but the file holds at most ", ar.remaining() / 20);
+    for (std::uint64_t i = 0; i < count; ++i) {
+      RoleBinding b = Archive::loading ? RoleBinding{} : bindings_[static_cast<std::size_t>(i)];
+      ar(detail::enumeration(b.role, static_cast<std::int32_t>(role_count)), b.channel, b.sign);
+      if constexpr (Archive::loading) ar.validate([&] { map.bind(b.role, b.channel, b.sign); });
+    }
+    std::vector<bool> excluded = excluded_;
+    ar(excluded);
+    if constexpr (Archive::loading) {
+      ar.check(static_cast<Index>(excluded.size()) == n, "JointMap has ", excluded.size(),
+               " exclusion flags for ", n, " channels (expected one per channel)");
+      for (Index c = 0; c < n; ++c) map.exclude(c, excluded[static_cast<std::size_t>(c)]);
+      *this = std::move(map);
+    }
+  }
+  /// @endcond
 
  private:
   void require_channel(Index channel, const char* where) const {

@@ -109,6 +109,13 @@ class KnnIndex {
       result.init(indices, squared);
       // findNeighbors only throws when the index was never built; ours is built on creation.
       tree.findNeighbors(result, query, nanoflann::SearchParams());
+      // A NaN query, or one so far out that every squared distance overflows, finds nothing:
+      // fill the rest with valid indices at infinite distance rather than leave them unset
+      // (k never exceeds the point count here).
+      for (auto i = static_cast<Index>(result.size()); i < k; ++i) {
+        indices[i] = i;
+        squared[i] = std::numeric_limits<Scalar>::infinity();
+      }
     }
   };
 

@@ -3,6 +3,7 @@
 /// @file
 /// @brief The machinery shared by duet::KnnExpander and duet::NeighborProjector.
 
+#include <duet/core/detail/archive.hpp>
 #include <duet/core/detail/kd_tree.hpp>
 #include <duet/core/detail/neighbor_cache.hpp>
 #include <duet/core/detail/reconstruction_weights.hpp>
@@ -100,6 +101,32 @@ class NeighborMap {
   /// @rtsafe
   void map(State& state, FrameIn query, FrameOut out) const noexcept {
     kernel_(*this, state, query, out);
+  }
+
+  /// Writes or reads the training points; reading rebuilds the search index from them, in
+  /// the same order, so the loaded map finds the same neighbours bit for bit.
+  template <class Archive>
+  void serialize(Archive& ar, const NeighborMapSettings& settings, const char* owner) {
+    bool has = fitted();
+    ar(has);
+    if constexpr (Archive::loading) {
+      data_.reset();
+      settings_ = settings;
+      kernel_ = &map_with<0>;
+      if (!has) return;
+      Matrix source, target;
+      ar(source, target);
+      ar.check(source.rows() > 0 && target.rows() > 0 && source.cols() == target.cols() &&
+                   settings.k <= source.cols(),
+               owner, " holds ", source.rows(), "×", source.cols(), " points and ",
+               target.rows(), "×", target.cols(), " targets with Params::k = ", settings.k,
+               " (expected as many columns of each, at least k)");
+      ar.check(settings.cache <= (Index{1} << 24), owner, "'s Params::cache is ",
+               settings.cache, " (expected at most 2^24 in a model file)");
+      ar.validate([&] { fit(source, target, settings, owner, "points", "targets"); });
+    } else {
+      if (has) ar(source(), target());
+    }
   }
 
  private:
