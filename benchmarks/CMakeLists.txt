@@ -1,6 +1,6 @@
 find_package(benchmark 1.7 REQUIRED)
 
-add_executable(duet_benchmarks session_bench.cpp filter_bench.cpp)
+add_executable(duet_benchmarks session_bench.cpp filter_bench.cpp phase_bench.cpp)
 target_link_libraries(duet_benchmarks PRIVATE duet::duet duet_warnings benchmark::benchmark_main)
 
 # duet's side of benchmarks/peers/reducers.py (the comparison with scikit-learn).

@@ -18,7 +18,20 @@
 // Linear whose ridge is chosen by grouped cross-validation, through PCA's inverse. The truncated recording
 // shaking/pair_0_rec_1 is trimmed to its 44 complete frames, as its README says.
 //
-//   compare_mappers [--data ../shared/data] [--synthetic-only] [--threads 2]
+// Part 3, phase-aware interaction on the same folds: duet::PhaseMapper (a template HMM over the
+// user's body-frame joints, duet::Identity, expanded by duet::LinearExpander) beside the mean
+// pose, the nearest pose, the offline DTW of the held-out user to the template and the
+// perfect-phase floor (the responder's own DTW to the template's responder). Its three settings
+// (variance floor, emission scale, DBA rounds) are chosen per fold from an 18-point grid by an
+// inner leave-one-pair-out loop over the training pairs only, never the held-out pair; the
+// tempo bank is the default one. Then: the responder's
+// start pose given to Session::reset (both duet::StartBlend rules, τ chosen by the inner loop
+// for the Offset rule); a blend with the nearest pose, its weight also chosen by the inner loop; the held-out pair replayed at
+// 0.3×, 0.5×, 2× and 2.5× speed (user and responder resampled alike, ratio to the recorded
+// speed); the right elbow and hand masked for a random 30% of frames (ratio to unmasked); and
+// whether the phase estimate stays monotone within its spread and reaches the end.
+//
+//   compare_mappers [--data ../shared/data] [--synthetic-only] [--phase-only] [--threads 2]
 #include <duet/duet.hpp>
 
 #include <CLI/CLI.hpp>
@@ -32,6 +45,7 @@
 #include <limits>
 #include <iostream>
 #include <map>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -91,6 +105,38 @@ void synthetic_table(const char* title, const std::function<duet::Demonstration(
 }
 
 // ---- Part 2: HHI, leave one pair out ------------------------------------------------------
+
+// Every fold of the protocol (interaction × held-out pair × direction), as a fold record F
+// with `interaction`, `held_out_pair` and `direction`, then `run(fold, catalogue)` on each, the
+// folds in parallel.
+template <class F, class Run>
+std::vector<F> run_folds(const std::vector<duet::HhiRecording>& catalogue, Index threads,
+                         Run run) {
+  std::vector<F> folds;
+  for (const char* interaction : {"waving", "shaking", "rocket", "parachute"}) {
+    std::vector<int> pairs;
+    for (const duet::HhiRecording& r : catalogue)
+      if (r.interaction == interaction &&
+          std::find(pairs.begin(), pairs.end(), r.pair) == pairs.end())
+        pairs.push_back(r.pair);
+    for (int pair : pairs)
+      for (duet::HhiDirection direction :
+           {duet::HhiDirection::User1ToUser2, duet::HhiDirection::User2ToUser1}) {
+        F fold{};
+        fold.interaction = interaction;
+        fold.held_out_pair = pair;
+        fold.direction = direction;
+        folds.push_back(std::move(fold));
+      }
+  }
+  const Index workers = duet::detail::worker_count(threads, static_cast<Index>(folds.size()));
+  duet::detail::parallel_for(static_cast<Index>(folds.size()), workers,
+                             [&](Index begin, Index end, Index) {
+                               for (Index i = begin; i < end; ++i)
+                                 run(folds[static_cast<std::size_t>(i)], catalogue);
+                             });
+  return folds;
+}
 
 enum Column {
   MeanPose,
@@ -163,26 +209,296 @@ void run_fold(Fold& fold, const std::vector<duet::HhiRecording>& catalogue) {
                 &fold.error[LinearOracle], duet::LinearExpander{});
 }
 
-void hhi_tables(const std::filesystem::path& folder, Index threads) {
-  const std::vector<duet::HhiRecording> catalogue = duet::hhi_catalogue(folder);
-  std::vector<Fold> folds;
-  for (const char* interaction : {"waving", "shaking", "rocket", "parachute"}) {
-    std::vector<int> pairs;
-    for (const duet::HhiRecording& r : catalogue)
-      if (r.interaction == interaction &&
-          std::find(pairs.begin(), pairs.end(), r.pair) == pairs.end())
-        pairs.push_back(r.pair);
-    for (int pair : pairs)
-      for (duet::HhiDirection direction :
-           {duet::HhiDirection::User1ToUser2, duet::HhiDirection::User2ToUser1})
-        folds.push_back({interaction, pair, direction, {}});
+// ---- Part 3: phase-aware interaction ---------------------------------------------------
+
+using PhaseModel = duet::InteractionModel<duet::Identity, duet::PhaseMapper, duet::LinearExpander>;
+
+struct PhaseSetting {
+  double variance_floor, emission_scale;
+  Index iterations;  // DBA rounds (0: the medoid's timing)
+};
+constexpr std::array<PhaseSetting, 18> phase_grid = {
+    {{1.0, 0.05, 0}, {1.0, 0.1, 0}, {1.0, 0.3, 0}, {3.0, 0.05, 0}, {3.0, 0.1, 0},
+     {3.0, 0.3, 0}, {10.0, 0.1, 0}, {10.0, 0.3, 0}, {10.0, 1.0, 0}, {1.0, 0.05, 10},
+     {1.0, 0.1, 10}, {1.0, 0.3, 10}, {3.0, 0.05, 10}, {3.0, 0.1, 10}, {3.0, 0.3, 10},
+     {10.0, 0.1, 10}, {10.0, 0.3, 10}, {10.0, 1.0, 10}}};
+constexpr std::array<double, 4> nearest_weights = {0.0, 0.15, 0.3, 0.5};
+constexpr std::array<double, 4> start_taus = {10.0, 30.0, 100.0, 300.0};
+constexpr std::array<double, 4> speeds = {0.3, 0.5, 2.0, 2.5};
+
+struct Paired {
+  int pair = 0;
+  duet::Demonstration demo;
+};
+
+PhaseModel learn_phase(const std::vector<duet::Demonstration>& train, PhaseSetting setting) {
+  PhaseModel model{duet::Identity{},
+                   duet::PhaseMapper{{.templates = {.iterations = setting.iterations},
+                                      .variance_floor = setting.variance_floor,
+                                      .emission_scale = setting.emission_scale}},
+                   duet::LinearExpander{}};
+  model.learn(train);
+  return model;
+}
+
+// One live replay: the outputs, and the phase estimate frame by frame.
+struct Replay {
+  Matrix frames;
+  std::vector<double> phase, spread;
+};
+
+Replay replay(const PhaseModel& model, const duet::Demonstration& d,
+              const duet::SessionParams& params = {}, bool start_pose = false,
+              const Matrix* observed = nullptr) {
+  duet::Session<PhaseModel> session(model, params);
+  if (start_pose) session.reset(d.responder.frames.col(0));
+  Replay r{Matrix(model.responder_dimension(), d.user.size()), {}, {}};
+  duet::Vector out(model.responder_dimension());
+  for (Index t = 0; t < d.user.size(); ++t) {
+    const duet::StepResult step = observed != nullptr
+                                      ? session.step(d.user.frames.col(t), observed->col(t), out)
+                                      : session.step(d.user.frames.col(t), out);
+    r.frames.col(t) = out;
+    r.phase.push_back(step.phase);
+    r.spread.push_back(step.phase_spread);
   }
-  const Index workers = duet::detail::worker_count(threads, static_cast<Index>(folds.size()));
-  duet::detail::parallel_for(static_cast<Index>(folds.size()), workers,
-                             [&](Index begin, Index end, Index) {
-                               for (Index i = begin; i < end; ++i)
-                                 run_fold(folds[static_cast<std::size_t>(i)], catalogue);
-                             });
+  return r;
+}
+
+double score(const Matrix& predicted, const duet::Demonstration& d) {
+  return duet::mean_joint_distance(predicted, d.responder.frames, scored_from);
+}
+
+// The HMM's answer blended with the nearest training pose's responder: (1 − β)·hmm + β·nearest.
+Matrix blend_nearest(const Matrix& hmm, const duet::NearestPoseResponse& nearest,
+                     const duet::Demonstration& d, double beta) {
+  if (beta == 0.0) return hmm;
+  return (1.0 - beta) * hmm + beta * nearest.respond(d.user.frames);
+}
+
+struct Choice {
+  PhaseSetting setting{};
+  double beta = 0.0;  // the nearest pose's weight
+  double tau = 0.0;   // the start pose's time constant, frames
+};
+
+// The setting, nearest-pose weight and start-pose τ with the smallest error over inner folds:
+// each training pair held out in turn, learned from the other training pairs.
+Choice choose_by_inner_folds(const std::vector<Paired>& train) {
+  std::vector<int> pairs;
+  for (const Paired& p : train)
+    if (std::find(pairs.begin(), pairs.end(), p.pair) == pairs.end()) pairs.push_back(p.pair);
+  std::array<std::array<double, nearest_weights.size()>, phase_grid.size()> error{};
+  std::array<std::array<double, start_taus.size()>, phase_grid.size()> start_error{};
+  for (int held : pairs) {
+    std::vector<duet::Demonstration> inner_train, inner_test;
+    for (const Paired& p : train) (p.pair == held ? inner_test : inner_train).push_back(p.demo);
+    duet::NearestPoseResponse nearest;
+    nearest.fit(inner_train);
+    for (std::size_t g = 0; g < phase_grid.size(); ++g) {
+      const PhaseModel model = learn_phase(inner_train, phase_grid[g]);
+      for (const duet::Demonstration& d : inner_test) {
+        const Matrix hmm = replay(model, d).frames;
+        for (std::size_t b = 0; b < nearest_weights.size(); ++b)
+          error[g][b] += score(blend_nearest(hmm, nearest, d, nearest_weights[b]), d);
+        for (std::size_t k = 0; k < start_taus.size(); ++k)
+          start_error[g][k] +=
+              score(replay(model, d, {.start_frames = start_taus[k]}, true).frames, d);
+      }
+    }
+  }
+  std::size_t best_g = 0, best_b = 0;
+  for (std::size_t g = 0; g < phase_grid.size(); ++g)
+    for (std::size_t b = 0; b < nearest_weights.size(); ++b)
+      if (error[g][b] < error[best_g][best_b]) {
+        best_g = g;
+        best_b = b;
+      }
+  std::size_t best_tau = 0;
+  for (std::size_t k = 1; k < start_taus.size(); ++k)
+    if (start_error[best_g][k] < start_error[best_g][best_tau]) best_tau = k;
+  return {phase_grid[best_g], nearest_weights[best_b], start_taus[best_tau]};
+}
+
+// Frames at speed × the recorded rate, linearly interpolated.
+duet::Recording resampled(const duet::Recording& r, double speed) {
+  const Index n = r.size();
+  const Index m = std::max<Index>(
+      2, static_cast<Index>(std::floor(static_cast<double>(n - 1) / speed)) + 1);
+  duet::Recording out = r;
+  out.frames.resize(r.dimension(), m);
+  for (Index t = 0; t < m; ++t) {
+    const double at = std::min(static_cast<double>(t) * speed, static_cast<double>(n - 1));
+    const Index i = std::min(static_cast<Index>(at), n - 2);
+    const double f = at - static_cast<double>(i);
+    out.frames.col(t) = (1.0 - f) * r.frames.col(i) + f * r.frames.col(i + 1);
+  }
+  return out;
+}
+
+enum PhaseColumn {
+  PMeanPose,
+  PNearest,
+  PDtw,
+  PHmm,
+  PHmmNearest,
+  PStartOffset,
+  PStartFade,
+  PFloor,
+  PhaseColumns
+};
+constexpr std::array<const char*, PhaseColumns> phase_names = {
+    "mean pose", "nearest", "DTW (offline)", "template HMM", "HMM+nearest", "+start offset",
+    "+start fade", "phase floor"};
+
+struct PhaseFold {
+  std::string interaction;
+  int held_out_pair = 0;
+  duet::HhiDirection direction{};
+  std::array<double, PhaseColumns> error{};
+  std::array<double, speeds.size()> speed_ratio{};
+  double masked_ratio = 0.0;
+  Choice choice{};
+  int recordings = 0, monotone = 0, reaches_end = 0;
+};
+
+void run_phase_fold(PhaseFold& fold, const std::vector<duet::HhiRecording>& catalogue) {
+  std::vector<Paired> train_paired;
+  std::vector<duet::Demonstration> train, test;
+  for (const duet::HhiRecording& r : catalogue) {
+    if (r.interaction != fold.interaction) continue;
+    duet::Demonstration d = duet::to_body_frame(
+        duet::read_hhi(r, fold.direction, {.truncated = duet::HhiTruncated::Drop}));
+    if (r.pair == fold.held_out_pair) {
+      test.push_back(std::move(d));
+    } else {
+      train.push_back(d);
+      train_paired.push_back({r.pair, std::move(d)});
+    }
+  }
+  fold.choice = choose_by_inner_folds(train_paired);
+  const PhaseModel model = learn_phase(train, fold.choice.setting);
+  const duet::Template& tmpl = model.mapper().learned_template();
+  const duet::Vector mean = duet::mean_responder_pose(train);
+  duet::NearestPoseResponse nearest;
+  nearest.fit(train);
+  const duet::SessionParams offset{.start_frames = fold.choice.tau};
+  const duet::SessionParams fade{.start_blend = duet::StartBlend::Fade,
+                                 .start_frames = fold.choice.tau};
+  duet::Rng rng(static_cast<std::uint64_t>(1000 + fold.held_out_pair));
+  std::array<double, speeds.size()> speed_error{};
+  double masked = 0.0;
+  for (const duet::Demonstration& d : test) {
+    const Index n = d.user.size();
+    fold.error[PMeanPose] += score(mean.replicate(1, n), d);
+    fold.error[PNearest] += score(nearest.respond(d.user.frames), d);
+    Matrix aligned(d.responder.dimension(), n);
+    for (const auto& [s, t] : duet::dtw(tmpl.user_mean(), d.user.frames).path)
+      aligned.col(t) = tmpl.responder_mean().col(s);
+    fold.error[PDtw] += score(aligned, d);
+    for (const auto& [s, t] : duet::dtw(tmpl.responder_mean(), d.responder.frames).path)
+      aligned.col(t) = tmpl.responder_mean().col(s);
+    fold.error[PFloor] += score(aligned, d);
+    const Replay hmm = replay(model, d);
+    fold.error[PHmm] += score(hmm.frames, d);
+    fold.error[PHmmNearest] += score(blend_nearest(hmm.frames, nearest, d, fold.choice.beta), d);
+    fold.error[PStartOffset] += score(replay(model, d, offset, true).frames, d);
+    fold.error[PStartFade] += score(replay(model, d, fade, true).frames, d);
+    // Monotone within the spread: no step back by more than both frames' spreads together.
+    bool monotone = true;
+    for (std::size_t t = 1; t < hmm.phase.size(); ++t)
+      monotone = monotone && hmm.phase[t] >= hmm.phase[t - 1] - hmm.spread[t] - hmm.spread[t - 1];
+    ++fold.recordings;
+    fold.monotone += monotone ? 1 : 0;
+    fold.reaches_end += hmm.phase.back() + hmm.spread.back() >= 0.95 ? 1 : 0;
+    for (std::size_t k = 0; k < speeds.size(); ++k) {
+      const duet::Demonstration fast{resampled(d.user, speeds[k]),
+                                     resampled(d.responder, speeds[k])};
+      speed_error[k] += score(replay(model, fast).frames, fast);
+    }
+    Matrix observed = Matrix::Ones(d.user.dimension(), n);
+    for (Index t = 0; t < n; ++t)
+      if (duet::uniform01(rng) < 0.3)
+        for (Index joint : {4, 6}) observed.block(3 * joint, t, 3, 1).setZero();
+    masked += score(replay(model, d, {}, false, &observed).frames, d);
+  }
+  for (double& e : fold.error) e /= static_cast<double>(test.size());
+  for (std::size_t k = 0; k < speeds.size(); ++k)
+    fold.speed_ratio[k] = speed_error[k] / static_cast<double>(test.size()) / fold.error[PHmm];
+  fold.masked_ratio = masked / static_cast<double>(test.size()) / fold.error[PHmm];
+}
+
+void phase_tables(const std::filesystem::path& folder, Index threads) {
+  const std::vector<PhaseFold> folds =
+      run_folds<PhaseFold>(duet::hhi_catalogue(folder), threads, run_phase_fold);
+  std::printf("\nHHI, phase-aware (PhaseMapper on body-frame joints), same folds: responder's "
+              "mean per-joint error in mm (ratio to the mean pose)\n");
+  std::printf("%-10s %5s", "", "folds");
+  for (const char* name : phase_names) std::printf(" %15s", name);
+  std::printf("\n");
+  std::array<int, PhaseColumns> better{};
+  auto row = [&](const std::string& label, const std::function<bool(const PhaseFold&)>& in) {
+    std::array<double, PhaseColumns> sum{};
+    int count = 0;
+    for (const PhaseFold& f : folds) {
+      if (!in(f)) continue;
+      ++count;
+      for (std::size_t c = 0; c < PhaseColumns; ++c) {
+        sum[c] += f.error[c];
+        if (label == "overall" && f.error[c] < f.error[PMeanPose]) ++better[c];
+      }
+    }
+    std::printf("%-10s %5d", label.c_str(), count);
+    for (std::size_t c = 0; c < PhaseColumns; ++c)
+      std::printf(" %6.1f (%5.3f×)", sum[c] / count, sum[c] / sum[PMeanPose]);
+    std::printf("\n");
+  };
+  for (const char* interaction : {"waving", "shaking", "rocket", "parachute"})
+    row(interaction, [&](const PhaseFold& f) { return f.interaction == interaction; });
+  row("overall", [](const PhaseFold&) { return true; });
+  std::printf("%-10s %5s", "beats mean", "");
+  for (std::size_t c = 0; c < PhaseColumns; ++c)
+    std::printf(" %8d of %3zu", better[c], folds.size());
+  std::printf("\n\nrobustness of the template HMM (its error ÷ its error on the recorded, "
+              "unmasked user; mean over folds, worst fold)\n");
+  for (std::size_t k = 0; k <= speeds.size(); ++k) {
+    double sum = 0.0, worst = 0.0;
+    for (const PhaseFold& f : folds) {
+      const double r = k < speeds.size() ? f.speed_ratio[k] : f.masked_ratio;
+      sum += r;
+      worst = std::max(worst, r);
+    }
+    if (k < speeds.size())
+      std::printf("  speed %.1f×                                %6.3f  (worst %.3f)\n",
+                  speeds[k], sum / static_cast<double>(folds.size()), worst);
+    else
+      std::printf("  right elbow+hand masked in 30%% of frames  %6.3f  (worst %.3f)\n",
+                  sum / static_cast<double>(folds.size()), worst);
+  }
+  int recordings = 0, monotone = 0, reaches = 0;
+  std::map<std::string, int> chosen;
+  for (const PhaseFold& f : folds) {
+    recordings += f.recordings;
+    monotone += f.monotone;
+    reaches += f.reaches_end;
+    char key[128];
+    std::snprintf(key, sizeof key, "floor %g scale %g rounds %d nearest %g tau %g",
+                  f.choice.setting.variance_floor, f.choice.setting.emission_scale,
+                  static_cast<int>(f.choice.setting.iterations), f.choice.beta, f.choice.tau);
+    ++chosen[key];
+  }
+  std::printf("phase estimate: monotone within its spread on %d of %d held-out recordings, "
+              "reaches the end (mean + spread >= 0.95) on %d\n",
+              monotone, recordings, reaches);
+  std::printf("settings chosen by the inner folds:");
+  for (const auto& [key, count] : chosen) std::printf("  %s (%d)", key.c_str(), count);
+  std::printf("\nnumpy on the same protocol (issue 7): mean pose 148.4, nearest 144.4, DTW to "
+              "the template 136.4, template HMM 135.4 (32 of 36), HMM + nearest 132.5 (27 of "
+              "36), perfect-phase floor 120.2, with the start pose 118.3\n");
+}
+
+void hhi_tables(const std::filesystem::path& folder, Index threads) {
+  const std::vector<Fold> folds = run_folds<Fold>(duet::hhi_catalogue(folder), threads, run_fold);
 
   std::printf("\nHHI, leave one pair out, both directions, body frame, PCA d = 6, frames 9 on: "
               "responder's mean per-joint error in mm (ratio to the mean pose)\n");
@@ -228,13 +544,23 @@ int main(int argc, char** argv) try {
   std::string data;
   if (const char* env = std::getenv("DUET_DATA")) data = env;
   if (data.empty()) data = "../shared/data";
-  bool synthetic_only = false;
+  bool synthetic_only = false, phase_only = false;
   Index threads = 0;
   app.add_option("--data", data, "reference-data folder holding hhi/data4")->capture_default_str();
   app.add_flag("--synthetic-only", synthetic_only, "skip the HHI recordings");
+  app.add_flag("--phase-only", phase_only, "only the phase-aware HHI table (part 3)");
   app.add_option("--threads", threads, "folds in parallel (0: one per hardware thread)");
   CLI11_PARSE(app, argc, argv);
 
+  const std::filesystem::path folder = std::filesystem::path(data) / "hhi" / "data4";
+  if (phase_only) {
+    if (!std::filesystem::exists(folder)) {
+      std::printf("no HHI recordings at %s (give --data)\n", folder.c_str());
+      return 1;
+    }
+    phase_tables(folder, threads);
+    return 0;
+  }
   synthetic_table("Arm mirroring (thesis table 7.1)",
                   [](std::uint64_t seed) { return duet::arm_mirroring({.seed = seed}); },
                   {0.1770, 0.0871, 0.0958});
@@ -245,12 +571,12 @@ int main(int argc, char** argv) try {
                   [](std::uint64_t seed) { return duet::defense({.seed = seed}); },
                   {0.6003, 0.1721, 0.6963});
   if (synthetic_only) return 0;
-  const std::filesystem::path folder = std::filesystem::path(data) / "hhi" / "data4";
   if (!std::filesystem::exists(folder)) {
     std::printf("\nno HHI recordings at %s: skipping part 2 (give --data)\n", folder.c_str());
     return 0;
   }
   hhi_tables(folder, threads);
+  phase_tables(folder, threads);
   return 0;
 } catch (const duet::Error& e) {
   std::cerr << "compare_mappers: " << e.what() << "\n";

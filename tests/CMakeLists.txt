@@ -29,12 +29,15 @@ add_executable(duet_unit_tests
   unit/map/optimizers_test.cpp
   unit/map/mlp_test.cpp
   unit/map/esn_test.cpp
+  unit/map/template_test.cpp
+  unit/map/phase_mapper_test.cpp
   unit/model/interaction_model_test.cpp
   unit/model/session_test.cpp
   unit/model/nonlinear_model_test.cpp
   unit/model/baselines_test.cpp
   unit/model/scenario_mappers_test.cpp
   unit/model/hhi_mappers_test.cpp
+  unit/model/hhi_phase_test.cpp
   unit/data/data_test.cpp
   unit/data/scenarios_test.cpp
   unit/robot/nao_test.cpp
@@ -58,7 +61,8 @@ add_executable(duet_unit_tests
   unit/filter/chain_test.cpp
   unit/filter/filter_serialization_test.cpp
   unit/model/filtered_model_test.cpp
-  unit/model/serialization_test.cpp)
+  unit/model/serialization_test.cpp
+  unit/model/session_phase_test.cpp)
 target_include_directories(duet_unit_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 # Every translation unit agrees on EIGEN_RUNTIME_NO_MALLOC (an ODR matter): tests of
 # allocation-free steps switch Eigen's malloc check on around them; elsewhere it stays off.
@@ -83,6 +87,13 @@ target_include_directories(duet_realtime_tests PRIVATE "${CMAKE_CURRENT_SOURCE_D
 target_compile_definitions(duet_realtime_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 target_link_libraries(duet_realtime_tests PRIVATE duet::duet duet_warnings GTest::gtest_main)
 gtest_discover_tests(duet_realtime_tests DISCOVERY_TIMEOUT 60)
+
+# The phase mapper's live path (masked steps, start poses), counted the same way.
+add_executable(duet_phase_realtime_tests realtime/phase_alloc_test.cpp)
+target_include_directories(duet_phase_realtime_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+target_compile_definitions(duet_phase_realtime_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+target_link_libraries(duet_phase_realtime_tests PRIVATE duet::duet duet_warnings GTest::gtest_main)
+gtest_discover_tests(duet_phase_realtime_tests DISCOVERY_TIMEOUT 60)
 
 # The live server against real loopback sockets (examples/live/): disconnects, malformed and
 # truncated packets, a client that never reads.

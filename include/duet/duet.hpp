@@ -34,12 +34,15 @@
 #include <duet/map/esn.hpp>
 #include <duet/map/linear.hpp>
 #include <duet/map/mlp.hpp>
+#include <duet/map/phase_mapper.hpp>
+#include <duet/map/template.hpp>
 #include <duet/map/windowed.hpp>
 #include <duet/model/baselines.hpp>
 #include <duet/model/evaluation.hpp>
 #include <duet/model/interaction_model.hpp>
 #include <duet/model/serialization.hpp>
 #include <duet/model/session.hpp>
+#include <duet/reduce/identity.hpp>
 #include <duet/reduce/isomap.hpp>
 #include <duet/reduce/lle.hpp>
 #include <duet/reduce/manifold_sculpting.hpp>

@@ -5,6 +5,7 @@
 #include <duet/filter/joint_limits.hpp>
 #include <duet/filter/smoothing.hpp>
 
+#include <support/counting_new.hpp>
 #include <support/no_alloc_scope.hpp>
 #include <support/projection_free_pca.hpp>
 
@@ -14,36 +15,6 @@
 #include <cstdlib>
 #include <limits>
 #include <new>
-
-namespace {
-std::atomic<long> allocations{0};
-}
-
-long support::heap_allocations() noexcept { return allocations.load(); }
-
-// GCC pairs the replaced operator delete's free() with the replaced operator new it cannot
-// see through and warns of a mismatch that is not there: both sides use malloc and free.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-#endif
-
-void* operator new(std::size_t size) {
-  allocations.fetch_add(1);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return ::operator new(size); }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  allocations.fetch_add(1);
-  return std::malloc(size == 0 ? 1 : size);
-}
-void* operator new[](std::size_t size, const std::nothrow_t& tag) noexcept {
-  return ::operator new(size, tag);
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 

@@ -86,10 +86,13 @@ static_assert(!duet::Mapper<archetype::MapperWrongInitialState>);
 
 // The library's own models.
 static_assert(duet::OutOfSampleReducer<duet::Pca>);
+static_assert(duet::OutOfSampleReducer<duet::Identity>);
 static_assert(duet::Expander<duet::KnnExpander>);
 static_assert(duet::Expander<duet::LinearExpander>);
 static_assert(!duet::Expander<duet::NeighborProjector>);  // a projector, not an expander
 static_assert(duet::Mapper<duet::Linear>);
+static_assert(duet::Mapper<duet::PhaseMapper>);
+static_assert(duet::Mapper<duet::Windowed<duet::PhaseMapper>>);
 static_assert(duet::Mapper<duet::Windowed<duet::Linear>>);
 static_assert(duet::Mapper<duet::Mlp>);
 static_assert(duet::Mapper<duet::Windowed<duet::Mlp>>);
@@ -190,6 +193,10 @@ static_assert(std::default_initializable<duet::JointLimits> &&
 // What a model file can hold (duet::Serializable): every reducer, mapper, expander, filter
 // (frame, trajectory, posture), chain and holder of the library and the models composed of
 // them; not an archetype without a serialize member.
+static_assert(duet::Serializable<duet::Identity> && duet::Serializable<duet::Template> &&
+              duet::Serializable<duet::PhaseMapper> &&
+              duet::Serializable<duet::InteractionModel<duet::Identity, duet::PhaseMapper,
+                                                        duet::LinearExpander>>);
 static_assert(duet::Serializable<duet::Pca> && duet::Serializable<duet::Lle> &&
               duet::Serializable<duet::Isomap> && duet::Serializable<duet::ManifoldSculpting>);
 static_assert(duet::Serializable<duet::Linear> && duet::Serializable<duet::Mlp> &&

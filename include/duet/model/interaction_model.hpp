@@ -11,6 +11,7 @@
 #include <duet/filter/filter.hpp>
 #include <duet/model/evaluation.hpp>
 #include <duet/model/session.hpp>
+#include <duet/reduce/identity.hpp>
 
 #include <span>
 #include <string>
@@ -328,6 +329,30 @@ class InteractionModel {
     else
       user_projector_.project(s.user_projection, user, s.user_point);
     mapper_.step(s.mapper, s.user_point, s.responder_point);
+    expander_.expand(s.expander, s.responder_point, responder);
+  }
+
+  /// @brief Whether step() also takes a mask of observed user channels: the user's reducer
+  /// is duet::Identity (so the mapper's inputs are the user's channels) and the mapper has a
+  /// masked step (duet::PhaseMapper).
+  static constexpr bool takes_masks =
+      std::same_as<ReducerA, Identity> &&
+      requires(const MapperT& m, typename MapperT::State& st, FrameIn x, FrameOut y) {
+        m.step(st, x, x, y);
+      };
+
+  /// @brief The bare live step on a partly observed frame: the mapper uses only the user
+  /// channels whose `observed` entry is nonzero.
+  /// @param s the stream's state
+  /// @param user a user frame of user_dimension() values (unobserved channels are ignored)
+  /// @param observed nonzero for each observed channel (user_dimension() values)
+  /// @param responder the responder frame to write
+  /// @rtsafe
+  template <class M = MapperT>
+    requires(takes_masks)
+  void step(StreamState& s, FrameIn user, FrameIn observed, FrameOut responder) const noexcept {
+    s.user_point = user;
+    mapper_.step(s.mapper, s.user_point, observed, s.responder_point);
     expander_.expand(s.expander, s.responder_point, responder);
   }
 

@@ -7,9 +7,24 @@
 #include <duet/core/types.hpp>
 #include <duet/filter/filter.hpp>
 
+#include <cmath>
+#include <limits>
 #include <utility>
 
 namespace duet {
+
+/// @brief How a session's output leaves the responder's start pose (Session::reset(FrameIn)).
+///
+/// With the model's answers aₜ (t = 0 for the first good frame after the reset), the start
+/// pose p and w(t) = exp(−t/τ) for τ = SessionParams::start_frames:
+/// @ingroup model
+enum class StartBlend {
+  /// oₜ = aₜ + w(t)·(p − a₀): the answer shifted by the start's offset from the first
+  /// answer, fading; it keeps the model's motion from the first frame on.
+  Offset,
+  /// oₜ = w(t)·p + (1 − w(t))·aₜ: a cross-fade from the start pose into the answers.
+  Fade,
+};
 
 /// @brief Settings of a duet::Session; all fields have valid defaults.
 /// @ingroup model
@@ -21,6 +36,10 @@ struct SessionParams {
   /// (e.g. duet::MovingMean or duet::OneEuro); empty = none. The session keeps its own copy,
   /// prepared for user_dimension() channels and reset by Session::reset().
   AnyFrameFilter input{};
+  /// How the output leaves the responder's start pose given to Session::reset(FrameIn).
+  StartBlend start_blend = StartBlend::Offset;
+  /// The blend's time constant τ in frames, > 0 (infinity: the offset never fades).
+  double start_frames = 100.0;
 };
 
 /// @brief What a step did.
@@ -35,6 +54,11 @@ enum class StepStatus {
 /// @ingroup model
 struct StepResult {
   StepStatus status = StepStatus::Ok;  ///< what happened
+  /// Where in the interaction the user is, 0 = start, 1 = end, for a mapper that tracks it
+  /// (duet::PhaseMapper; its posterior mean after this step); NaN for the others.
+  double phase = std::numeric_limits<double>::quiet_NaN();
+  /// The phase estimate's standard deviation (NaN without a phase).
+  double phase_spread = std::numeric_limits<double>::quiet_NaN();
   /// @return whether the output is a response to this frame.
   [[nodiscard]] bool ok() const noexcept { return status == StepStatus::Ok; }
 };
@@ -80,10 +104,17 @@ class Session {
                     "the model has not learned (call learn first)");
     detail::require(params.smoothing >= 1, "Session::Session", "SessionParams::smoothing is ",
                     params.smoothing, " (expected at least 1 frame)");
+    detail::require(params.start_frames > 0.0, "Session::Session",
+                    "SessionParams::start_frames is ", params.start_frames,
+                    " (expected a value > 0, or infinity)");
     stream_ = model.stream_state();
     history_ = Matrix::Zero(model.user_dimension(), params.smoothing);
     smoothed_ = Vector::Zero(model.user_dimension());
     filtered_ = Vector::Zero(model.user_dimension());
+    held_ = Vector::Zero(model.user_dimension());
+    mask_ = Vector::Zero(model.user_dimension());
+    start_ = Vector::Zero(model.responder_dimension());
+    offset_ = Vector::Zero(model.responder_dimension());
     input_ = params.input;
     input_.prepare(model.user_dimension());
     input_.reset();
@@ -111,6 +142,7 @@ class Session {
       responder = last_;
       return {StepStatus::InvalidFrame};
     }
+    if constexpr (requires { requires Model::takes_masks; }) held_ = user;  // for masked steps
     if (input_.empty()) return advance(user, responder);
     filtered_ = user;
     input_.apply(filtered_);
@@ -119,6 +151,43 @@ class Session {
       return {StepStatus::InvalidFrame};
     }
     return advance(filtered_, responder);
+  }
+
+  /// @brief Answers one partly observed user frame (occluded or low-confidence joints, e.g.
+  /// from duet::KinectSelection's mask).
+  ///
+  /// A channel is observed where `observed` is nonzero and the value is finite; unobserved
+  /// values may be anything, NaN included. The input filter and the smoothing see each
+  /// unobserved channel at its last observed value (0 before the first); the mapper uses only
+  /// the observed channels, and with none observed the phase moves by its transitions alone.
+  /// Available when the model takes masks (InteractionModel::takes_masks: the duet::Identity
+  /// user reducer and duet::PhaseMapper).
+  /// @param user the user's frame (user_dimension() values)
+  /// @param observed nonzero for each observed channel (user_dimension() values)
+  /// @param responder the responder frame to write (responder_dimension() values)
+  /// @return Ok, InvalidFrame (the input filter produced NaN or Inf: last good output
+  ///         written) or WrongSize (`responder` untouched)
+  /// @rtsafe
+  template <class M = Model>
+    requires(M::takes_masks)
+  StepResult step(FrameIn user, FrameIn observed, FrameOut responder) noexcept {
+    if (user.size() != smoothed_.size() || observed.size() != smoothed_.size() ||
+        responder.size() != last_.size())
+      return {StepStatus::WrongSize};
+    for (Index c = 0; c < held_.size(); ++c) {
+      const bool seen = observed(c) != 0.0 && std::isfinite(user(c));
+      if (seen) held_(c) = user(c);
+      mask_(c) = seen ? 1.0 : 0.0;
+    }
+    filtered_ = held_;
+    if (!input_.empty()) input_.apply(filtered_);
+    if (!filtered_.allFinite()) {
+      responder = last_;
+      return {StepStatus::InvalidFrame};
+    }
+    smooth(filtered_);
+    model_->step(stream_, smoothed_, mask_, responder);
+    return finish(responder);
   }
 
   /// @brief step() with size checks that throw, for development and tests.
@@ -142,9 +211,28 @@ class Session {
     model_->reset(stream_);
     seen_ = 0;
     next_ = 0;
+    steps_ = 0;
+    has_start_ = false;
+    held_.setZero();
     input_.reset();
     output_.reset();
     last_ = rest_;
+  }
+
+  /// @brief Starts a new interaction from the responder's own current pose (a robot knows
+  /// its own): as reset(), then the held output is `start_pose` and the outputs leave it by
+  /// SessionParams::start_blend over SessionParams::start_frames (see duet::StartBlend). The
+  /// blend acts on the model's answer before the output filter.
+  /// @param start_pose the responder's pose now (responder_dimension() finite values)
+  /// @return false, after a plain reset(), if the pose has the wrong size or holds NaN or Inf
+  /// @rtsafe
+  bool reset(FrameIn start_pose) noexcept {
+    reset();
+    if (start_pose.size() != start_.size() || !start_pose.allFinite()) return false;
+    start_ = start_pose;
+    last_ = start_pose;
+    has_start_ = true;
+    return true;
   }
 
   /// @return the user's low-dimensional point of the last good step.
@@ -153,6 +241,9 @@ class Session {
   [[nodiscard]] const Vector& responder_point() const noexcept {
     return stream_.responder_point;
   }
+  /// @return the stream's state: the mapper's (e.g. duet::PhaseMapper::State with the phase
+  ///         and the response's per-channel spread), the expander's, the last points.
+  [[nodiscard]] const typename Model::StreamState& stream() const noexcept { return stream_; }
   /// @return the last good output frame (the filtered rest pose before the first).
   [[nodiscard]] const Vector& last_output() const noexcept { return last_; }
   /// @return the model.
@@ -163,6 +254,13 @@ class Session {
  private:
   // Smoothing, the model's step and the output filter, on a finite (input-filtered) frame.
   StepResult advance(FrameIn user, FrameOut responder) noexcept {
+    smooth(user);
+    model_->step(stream_, smoothed_, responder);
+    return finish(responder);
+  }
+
+  // The moving mean of SessionParams::smoothing into smoothed_.
+  void smooth(FrameIn user) noexcept {
     const Index n = history_.cols();
     if (n == 1) {
       smoothed_ = user;
@@ -173,10 +271,28 @@ class Session {
       smoothed_.noalias() = history_.leftCols(seen_).rowwise().sum();
       smoothed_ /= static_cast<Scalar>(seen_);
     }
-    model_->step(stream_, smoothed_, responder);
+  }
+
+  // The start blend, the output filter, the held output and the phase, after a model step.
+  StepResult finish(FrameOut responder) noexcept {
+    if (has_start_) {
+      const double w = std::exp(-static_cast<double>(steps_) / params_.start_frames);
+      if (params_.start_blend == StartBlend::Offset) {
+        if (steps_ == 0) offset_ = start_ - responder;
+        responder += w * offset_;
+      } else {
+        responder = w * start_ + (1.0 - w) * responder;
+      }
+    }
+    ++steps_;
     output_.apply(responder);
     last_ = responder;
-    return {StepStatus::Ok};
+    StepResult result{StepStatus::Ok};
+    if constexpr (requires { stream_.mapper.phase; stream_.mapper.phase_spread; }) {
+      result.phase = stream_.mapper.phase;
+      result.phase_spread = stream_.mapper.phase_spread;
+    }
+    return result;
   }
 
   const Model* model_;
@@ -184,8 +300,9 @@ class Session {
   typename Model::StreamState stream_;
   AnyFrameFilter input_, output_;
   Matrix history_;
-  Vector smoothed_, filtered_, rest_, last_;
-  Index seen_ = 0, next_ = 0;
+  Vector smoothed_, filtered_, rest_, last_, held_, mask_, start_, offset_;
+  Index seen_ = 0, next_ = 0, steps_ = 0;
+  bool has_start_ = false;
 };
 
 }  // namespace duet

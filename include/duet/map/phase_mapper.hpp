@@ -1,0 +1,456 @@
+#pragma once
+
+/// @file
+/// @brief duet::PhaseMapper: a left-to-right hidden Markov model over a duet::Template that
+/// tracks where in the interaction the user is and answers with the responder's posture there.
+
+#include <duet/core/concepts.hpp>
+#include <duet/core/detail/archive.hpp>
+#include <duet/core/error.hpp>
+#include <duet/core/types.hpp>
+#include <duet/map/detail/sequences.hpp>
+#include <duet/map/template.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <span>
+#include <utility>
+#include <vector>
+
+namespace duet {
+
+/// @brief Tracks the phase of an interaction with a template hidden Markov model and answers
+/// with the posterior-mean responder posture.
+///
+/// fit() learns a duet::Template from the demonstrations; its N frames are the states of a
+/// left-to-right HMM. From one frame to the next the phase stays, advances by one, or skips
+/// ahead by up to Params::max_skip states, with probabilities counted from the template's
+/// state paths (plus one per move, and at least Params::transition_floor each, then
+/// normalised); past the last state the phase stays at the end. A state emits the user's
+/// features as a Gaussian with the template frame's mean and per-channel variance, floored at
+/// Params::variance_floor times the channel's mean template variance; its log-density is
+/// multiplied by Params::emission_scale (below 1 tempers channels that move together).
+///
+/// step() runs one causal forward-filter update: predict by the transitions, weigh by the
+/// emission, normalise. States whose predicted probability falls below Params::beam times the
+/// largest are dropped (0 keeps every state: the exact filter). The first frame starts from
+/// the transitions out of state 0. The output is Σₛ P(s)·r(s), the posterior mean of the
+/// template's responder frames; the state also holds the phase estimate (posterior mean and
+/// standard deviation of s/(N − 1), 0 = start, 1 = end) and the response's per-channel
+/// standard deviation (the template's spread plus the spread of the mean over the states).
+///
+/// Tempo: a user may move faster or slower than the demonstrations. With several
+/// Params::tempos the hidden state is (phase, tempo): each tempo v has its own moves, the
+/// learned moves stretched by v (a move of m becomes v·m, split between the two nearest whole
+/// moves; then floored and normalised again), and from one frame to the next the tempo
+/// changes with probability Params::tempo_switch, to any other tempo alike. The phase's
+/// posterior sums over the tempos; State::tempo is the posterior-mean tempo (1 before the
+/// first step). With the single tempo 1 this is the plain template HMM; the default bank
+/// tracks 0.3× to 3× the demonstrations' tempo.
+///
+/// Partial observation: step(state, x, observed, y) uses only the channels with a nonzero
+/// entry in `observed`; with nothing observed the phase moves by the transitions alone.
+///
+/// @par Complexity
+/// fit: as duet::Template. step: O(B·(p + q + V·K)) for the B states in the beam (at most
+/// N, a few dozen when the filter is sure), V tempos and moves up to K = ⌈max tempo ·
+/// max_skip⌉, no allocation.
+/// @ingroup mappers
+class PhaseMapper {
+ public:
+  /// @brief Settings; all fields have valid defaults.
+  struct Params {
+    Template::Params templates{};    ///< the template's DBA settings
+    Index max_skip = 4;              ///< the largest forward move per frame, ≥ 1
+    double transition_floor = 0.02;  ///< least probability of each move 0..max_skip, in [0, 1)
+    double variance_floor = 3.0;     ///< emission variance floor, × the channel's mean, > 0
+    double emission_scale = 0.1;     ///< multiplies the emission log-density, > 0
+    double beam = 1e-10;             ///< relative pruning threshold, in [0, 1); 0 = exact
+    /// the tempos tracked, each in (0, 100], distinct ({1}: the plain template HMM)
+    std::vector<double> tempos = {0.3, 0.5, 0.7, 1.0, 1.4, 2.0, 3.0};
+    double tempo_switch = 0.02;  ///< per-frame probability of changing tempo, in [0, 1)
+  };
+
+  /// @brief The per-stream filter state.
+  struct State {
+    Vector probability;      ///< P(s) after the last step (N values)
+    Matrix joint;            ///< P(s, tempo) after the last step (N×V)
+    Matrix mixed;            ///< scratch: P(s, tempo) after the tempo switch (N×V)
+    Matrix predicted_joint;  ///< scratch: the prediction per tempo (N×V)
+    Vector predicted;        ///< scratch: the prediction summed over the tempos
+    Vector log_emission;     ///< scratch: the emission log-densities
+    Vector weight;           ///< scratch: the observed-channel mask (p values)
+    Vector input;            ///< scratch: the observed features, 0 elsewhere (p values)
+    Vector response_spread;  ///< per-channel standard deviation of the last output (q)
+    double phase = 0.0;         ///< posterior mean of the phase, 0..1
+    double phase_spread = 0.0;  ///< posterior standard deviation of the phase
+    double tempo = 1.0;         ///< posterior mean of the tempo
+    Index first = 0;  ///< the first state holding probability
+    Index last = -1;  ///< the last state holding probability (below first: not started)
+  };
+
+  PhaseMapper() = default;
+  /// @brief Validates and keeps the settings.
+  /// @param params the settings
+  /// @throws duet::InvalidArgument naming the bad field
+  explicit PhaseMapper(const Params& params) : params_(params) {
+    const Template check(params.templates);
+    detail::require(params.max_skip >= 1 && params.max_skip <= 1000, "PhaseMapper::PhaseMapper",
+                    "Params::max_skip is ", params.max_skip, " (expected 1..1000)");
+    detail::require(std::isfinite(params.transition_floor) && params.transition_floor >= 0.0 &&
+                        params.transition_floor < 1.0,
+                    "PhaseMapper::PhaseMapper", "Params::transition_floor is ",
+                    params.transition_floor, " (expected a value in [0, 1))");
+    detail::require(std::isfinite(params.variance_floor) && params.variance_floor > 0.0,
+                    "PhaseMapper::PhaseMapper", "Params::variance_floor is ",
+                    params.variance_floor, " (expected a finite value > 0)");
+    detail::require(std::isfinite(params.emission_scale) && params.emission_scale > 0.0,
+                    "PhaseMapper::PhaseMapper", "Params::emission_scale is ",
+                    params.emission_scale, " (expected a finite value > 0)");
+    detail::require(std::isfinite(params.beam) && params.beam >= 0.0 && params.beam < 1.0,
+                    "PhaseMapper::PhaseMapper", "Params::beam is ", params.beam,
+                    " (expected a value in [0, 1))");
+    detail::require(!params.tempos.empty() && params.tempos.size() <= 64,
+                    "PhaseMapper::PhaseMapper", "Params::tempos has ", params.tempos.size(),
+                    " values (expected 1 to 64)");
+    for (std::size_t i = 0; i < params.tempos.size(); ++i) {
+      detail::require(std::isfinite(params.tempos[i]) && params.tempos[i] > 0.0 &&
+                          params.tempos[i] <= 100.0,
+                      "PhaseMapper::PhaseMapper", "Params::tempos[", i, "] is ",
+                      params.tempos[i], " (expected a value in (0, 100])");
+      for (std::size_t j = 0; j < i; ++j)
+        detail::require(params.tempos[j] != params.tempos[i], "PhaseMapper::PhaseMapper",
+                        "Params::tempos[", i, "] repeats Params::tempos[", j, "] (",
+                        params.tempos[i], ")");
+    }
+    detail::require(std::isfinite(params.tempo_switch) && params.tempo_switch >= 0.0 &&
+                        params.tempo_switch < 1.0,
+                    "PhaseMapper::PhaseMapper", "Params::tempo_switch is ",
+                    params.tempo_switch, " (expected a value in [0, 1))");
+  }
+
+  /// @brief Learns the template and the transitions.
+  /// @param inputs p×Tᵢ user feature sequences, one per demonstration
+  /// @param outputs q×Tᵢ responder sequences, matching frame for frame
+  /// @throws duet::InvalidArgument for no, mismatched or non-finite sequences
+  void fit(std::span<const Matrix> inputs, std::span<const Matrix> outputs) {
+    detail::require_sequences(inputs, outputs, "PhaseMapper::fit");
+    Template t(params_.templates);
+    t.fit(inputs, outputs);
+    // Moves 0..max_skip counted along every state path (longer moves count as max_skip).
+    const Index k = params_.max_skip;
+    Vector counts = Vector::Ones(k + 1);
+    for (const std::vector<Index>& path : t.state_paths())
+      for (std::size_t i = 1; i < path.size(); ++i)
+        counts(std::min(path[i] - path[i - 1], k)) += 1.0;
+    Vector moves = counts / counts.sum();
+    moves = moves.cwiseMax(params_.transition_floor);
+    moves /= moves.sum();
+    template_ = std::move(t);
+    moves_ = std::move(moves);
+    derive();
+  }
+
+  /// @return a fresh state (allocates).
+  [[nodiscard]] State initial_state() const {
+    const Index n = template_.length();
+    const auto v = static_cast<Index>(params_.tempos.size());
+    State s{Vector::Zero(n),
+            Matrix::Zero(n, v),
+            Matrix::Zero(n, v),
+            Matrix::Zero(n, v),
+            Vector::Zero(n),
+            Vector::Zero(n),
+            Vector::Ones(input_dimension()),
+            Vector::Zero(input_dimension()),
+            Vector::Zero(output_dimension()),
+            0.0,
+            0.0,
+            1.0,
+            0,
+            -1};
+    return s;
+  }
+  /// @brief Starts a new interaction: the next step starts from the first state.
+  /// @param s the state
+  /// @rtsafe
+  void reset(State& s) const noexcept {
+    s.probability.setZero();
+    s.joint.setZero();
+    s.tempo = 1.0;
+    s.phase = 0.0;
+    s.phase_spread = 0.0;
+    s.response_spread.setZero();
+    s.first = 0;
+    s.last = -1;
+  }
+
+  /// @brief One forward-filter step on a fully observed frame.
+  /// @param s the state
+  /// @param x the user's features (input_dimension() values)
+  /// @param y the responder output to write (output_dimension() values)
+  /// @rtsafe
+  void step(State& s, FrameIn x, FrameOut y) const noexcept {
+    s.weight.setOnes();
+    update(s, x, y);
+  }
+
+  /// @brief One forward-filter step using only the observed channels.
+  /// @param s the state
+  /// @param x the user's features (input_dimension() values; unobserved ones are ignored,
+  ///          NaN included)
+  /// @param observed nonzero for each observed channel (input_dimension() values)
+  /// @param y the responder output to write (output_dimension() values)
+  /// @rtsafe
+  void step(State& s, FrameIn x, FrameIn observed, FrameOut y) const noexcept {
+    for (Index c = 0; c < s.weight.size(); ++c) {
+      const bool seen = observed(c) != 0.0 && std::isfinite(x(c));
+      s.weight(c) = seen ? 1.0 : 0.0;
+      s.input(c) = seen ? x(c) : 0.0;
+    }
+    update(s, s.input, y);
+  }
+
+  /// @return the user feature count p (0 before fit).
+  [[nodiscard]] Index input_dimension() const noexcept { return template_.user_mean().rows(); }
+  /// @return the responder output count q (0 before fit).
+  [[nodiscard]] Index output_dimension() const noexcept {
+    return template_.responder_mean().rows();
+  }
+  /// @return the number of states N (the template's length; 0 before fit).
+  [[nodiscard]] Index states() const noexcept { return template_.length(); }
+  /// @return the learned template.
+  [[nodiscard]] const Template& learned_template() const noexcept { return template_; }
+  /// @return the probability of each move 0..max_skip per frame, as learned.
+  [[nodiscard]] const Vector& transitions() const noexcept { return moves_; }
+  /// @return the probability of each move 0..K per frame (rows) at each tempo (columns),
+  ///         K = max(max_skip, ⌈max tempo · max_skip⌉); at tempo 1 the learned transitions().
+  [[nodiscard]] const Matrix& tempo_transitions() const noexcept { return tempo_moves_; }
+  /// @return the emission variances after the floor, p×N.
+  [[nodiscard]] const Matrix& emission_variance() const noexcept { return variance_; }
+  /// @return the settings.
+  [[nodiscard]] const Params& params() const noexcept { return params_; }
+
+  /// @cond internal
+  static constexpr std::string_view serial_name = "PhaseMapper";  // @ref page_model_files
+  template <class Archive>
+  void serialize(Archive& ar) {
+    ar(params_.templates.iterations, params_.templates.tolerance, params_.max_skip,
+       params_.transition_floor, params_.variance_floor, params_.emission_scale, params_.beam,
+       params_.tempos, params_.tempo_switch);
+    ar.validate([&] { PhaseMapper check(params_); });
+    template_.serialize(ar);
+    ar(moves_);
+    ar.check((template_.length() == 0 && moves_.size() == 0) ||
+                 (moves_.size() == params_.max_skip + 1 && (moves_.array() >= 0.0).all() &&
+                  std::abs(moves_.sum() - 1.0) < 1e-9),
+             "PhaseMapper transitions are not ", params_.max_skip + 1,
+             " probabilities summing to 1");
+    ar.check(template_.length() > 0 || template_.user_mean().rows() == 0,
+             "PhaseMapper template is empty");
+    if constexpr (Archive::loading) derive();
+  }
+  /// @endcond
+
+ private:
+  // The emission constants and the responder's second moments, from the template.
+  void derive() {
+    const Matrix& var = template_.user_variance();
+    const Vector floor = params_.variance_floor * var.rowwise().mean();
+    variance_ = var;
+    for (Index s = 0; s < var.cols(); ++s)
+      for (Index c = 0; c < var.rows(); ++c)
+        variance_(c, s) = std::max({var(c, s), floor(c), std::numeric_limits<double>::min()});
+    inverse_variance_ = variance_.cwiseInverse();
+    log_variance_ = variance_.array().log().matrix();
+    const Matrix& r = template_.responder_mean();
+    second_moment_ = template_.responder_variance() + r.cwiseAbs2();
+    log_norm_ = -0.5 * params_.emission_scale * log_variance_.colwise().sum().transpose();
+    const Index n = var.cols();
+    const double scale = n > 1 ? 1.0 / static_cast<double>(n - 1) : 0.0;
+    phase_.resize(n);
+    for (Index j = 0; j < n; ++j) phase_(j) = static_cast<double>(j) * scale;
+    phase_squared_ = phase_.cwiseAbs2();
+    // The moves at each tempo: a learned move of m becomes v·m, split between its two nearest
+    // whole moves, then floored and normalised (tempo 1 keeps the learned moves as they are).
+    const Index k = params_.max_skip;
+    double fastest = 0.0;
+    for (double v : params_.tempos) fastest = std::max(fastest, v);
+    const auto band = std::max<Index>(k, static_cast<Index>(std::ceil(fastest * static_cast<double>(k))));
+    tempo_moves_ = Matrix::Zero(band + 1, static_cast<Index>(params_.tempos.size()));
+    tempo_reach_.assign(params_.tempos.size(), k);
+    if (moves_.size() != k + 1) return;  // not fitted
+    for (std::size_t t = 0; t < params_.tempos.size(); ++t) {
+      const double v = params_.tempos[t];
+      auto column = tempo_moves_.col(static_cast<Index>(t));
+      if (v == 1.0) {
+        column.head(k + 1) = moves_;
+        continue;
+      }
+      // This tempo's moves reach ⌈v·max_skip⌉ (at least 1).
+      const Index reach = std::max<Index>(1, static_cast<Index>(std::ceil(v * static_cast<double>(k))));
+      tempo_reach_[t] = reach;
+      for (Index m = 0; m <= k; ++m) {
+        const double at = v * static_cast<double>(m);
+        const auto low = static_cast<Index>(std::floor(at));
+        const double high_share = at - static_cast<double>(low);
+        column(low) += (1.0 - high_share) * moves_(m);
+        if (high_share > 0.0) column(low + 1) += high_share * moves_(m);
+      }
+      column.head(reach + 1) = column.head(reach + 1).cwiseMax(params_.transition_floor);
+      column /= column.sum();
+    }
+  }
+
+  void update(State& s, FrameIn x, FrameOut y) const noexcept {
+    const Index n = template_.length(), k = tempo_moves_.rows() - 1;
+    const Index tempos = tempo_moves_.cols();
+    if (n == 0) {  // not fitted
+      y.setZero();
+      return;
+    }
+    Index first = 0, last = std::min(k, n - 1);
+    // Predict: the transitions from the last posterior (or from state 0 on the first frame),
+    // per tempo.
+    if (s.last < s.first) {
+      const double share = 1.0 / static_cast<double>(tempos);
+      for (Index v = 0; v < tempos; ++v) {
+        auto moves = tempo_moves_.col(v);
+        auto predicted = s.predicted_joint.col(v);
+        predicted.head(last + 1) = moves.head(last + 1);
+        if (k >= n) predicted(n - 1) = moves.tail(k - n + 2).sum();
+        if (tempos > 1) predicted.head(last + 1) *= share;
+      }
+    } else {
+      first = s.first;
+      last = std::min(s.last + k, n - 1);
+      const Index from_width = s.last - s.first + 1;
+      // The tempo switch: stay with 1 − ε, move to each other tempo with ε/(V − 1).
+      const Matrix* source = &s.joint;
+      if (tempos > 1 && params_.tempo_switch > 0.0) {
+        const double other = params_.tempo_switch / static_cast<double>(tempos - 1);
+        const double stay = 1.0 - params_.tempo_switch - other;
+        for (Index v = 0; v < tempos; ++v)
+          s.mixed.col(v).segment(s.first, from_width) =
+              stay * s.joint.col(v).segment(s.first, from_width) +
+              other * s.probability.segment(s.first, from_width);
+        source = &s.mixed;
+      }
+      // One vectorised pass per move, the largest first (so each state adds its sources in
+      // the order of the states they come from); moves past the last state land on it.
+      for (Index v = 0; v < tempos; ++v) {
+        auto moves = tempo_moves_.col(v);
+        auto predicted = s.predicted_joint.col(v);
+        auto from = source->col(v);
+        predicted.segment(first, last - first + 1).setZero();
+        for (Index m = tempo_reach_[static_cast<std::size_t>(v)]; m >= 0; --m) {
+          const Index top = std::min(s.last, n - 1 - m);
+          if (top >= s.first)
+            predicted.segment(s.first + m, top - s.first + 1) +=
+                moves(m) * from.segment(s.first, top - s.first + 1);
+          for (Index i = std::max(s.first, n - m); i <= s.last; ++i)
+            predicted(n - 1) += from(i) * moves(m);
+        }
+      }
+    }
+    if (tempos == 1)
+      s.predicted.segment(first, last - first + 1) =
+          s.predicted_joint.col(0).segment(first, last - first + 1);
+    else
+      s.predicted.segment(first, last - first + 1) =
+          s.predicted_joint.middleRows(first, last - first + 1).rowwise().sum();
+    // Beam: drop the predicted states far below the most likely one, and (even with beam 0)
+    // the states at the band's ends with no probability at all.
+    const Index width0 = last - first + 1;
+    const double top = s.predicted.segment(first, width0).maxCoeff();
+    while (first < last && !(s.predicted(first) > params_.beam * top)) ++first;
+    while (last > first && !(s.predicted(last) > params_.beam * top)) --last;
+    const Index width = last - first + 1;
+    // Weigh by the emission over the observed channels.
+    auto mean = template_.user_mean().middleCols(first, width).array();
+    auto inv = inverse_variance_.middleCols(first, width).array();
+    auto logv = log_variance_.middleCols(first, width).array();
+    auto w = s.weight.array();
+    auto le = s.log_emission.segment(first, width);
+    const double observed = s.weight.sum();
+    if (observed > 0.0) {
+      const double half = -0.5 * params_.emission_scale;
+      if (observed == static_cast<double>(s.weight.size())) {  // every channel: no mask
+        for (Index j = 0; j < width; ++j)
+          le(j) = half * ((mean.col(j) - x.array()).square() * inv.col(j)).sum() +
+                  log_norm_(first + j);
+      } else {
+        for (Index j = 0; j < width; ++j) {
+          const auto d = mean.col(j) - x.array();
+          le(j) = half * (w * (d.square() * inv.col(j) + logv.col(j))).sum();
+        }
+      }
+      for (Index j = 0; j < width; ++j)
+        if (!std::isfinite(le(j))) le(j) = -std::numeric_limits<double>::infinity();
+      const double best = le.maxCoeff();
+      if (std::isfinite(best)) {
+        // e^d below 1e-307 counts as 0: e^d for d < -708.4 is subnormal, and every operation
+        // on a subnormal double costs a microcode assist (~100 cycles) on x86.
+        le.array() = (le.array() - best).max(-708.0).exp();
+        for (Index j = 0; j < width; ++j) le(j) = le(j) < 1e-307 ? 0.0 : le(j);
+      } else {
+        le.setOnes();
+      }
+    } else {
+      le.setOnes();
+    }
+    auto post = s.probability.segment(first, width);
+    // States outside the beam lose their mass.
+    if (s.last >= s.first) {
+      s.probability.segment(s.first, s.last - s.first + 1).setZero();
+      s.joint.middleRows(s.first, s.last - s.first + 1).setZero();
+    }
+    post = s.predicted.segment(first, width).cwiseProduct(le);
+    double total = post.sum();
+    if (!(total > 0.0) || !std::isfinite(total)) {  // emissions rule out every state: ignore them
+      le.setOnes();
+      post = s.predicted.segment(first, width);
+      total = post.sum();
+    }
+    post /= total;
+    // Probabilities below 1e-300 would turn subnormal in the next products: make them 0.
+    for (Index j = 0; j < width; ++j) post(j) = post(j) < 1e-300 ? 0.0 : post(j);
+    if (tempos == 1) {
+      s.joint.col(0).segment(first, width) = post;
+      s.tempo = params_.tempos[0];
+    } else {
+      double tempo = 0.0;
+      for (Index v = 0; v < tempos; ++v) {
+        auto joint = s.joint.col(v).segment(first, width);
+        joint = s.predicted_joint.col(v).segment(first, width).cwiseProduct(le) / total;
+        for (Index j = 0; j < width; ++j) joint(j) = post(j) == 0.0 ? 0.0 : joint(j);
+        tempo += params_.tempos[static_cast<std::size_t>(v)] * joint.sum();
+      }
+      s.tempo = tempo;
+    }
+    s.first = first;
+    s.last = last;
+    // Outputs: posterior means and spreads.
+    const Matrix& r = template_.responder_mean();
+    y.noalias() = r.middleCols(first, width) * post;
+    s.response_spread.noalias() = second_moment_.middleCols(first, width) * post;
+    s.response_spread.array() =
+        (s.response_spread.array() - y.array().square()).max(0.0).sqrt();
+    const double mean_phase = post.dot(phase_.segment(first, width));
+    const double second = post.dot(phase_squared_.segment(first, width));
+    s.phase = mean_phase;
+    s.phase_spread = std::sqrt(std::max(second - mean_phase * mean_phase, 0.0));
+  }
+
+  Params params_{};
+  Template template_;
+  Vector moves_;
+  Matrix variance_, inverse_variance_, log_variance_, second_moment_, tempo_moves_;
+  std::vector<Index> tempo_reach_;  // the largest move at each tempo
+  Vector log_norm_, phase_, phase_squared_;  // −½·scale·Σ log variance per state; s/(N − 1)
+};
+
+static_assert(Mapper<PhaseMapper>);
+
+}  // namespace duet

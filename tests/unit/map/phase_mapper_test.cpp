@@ -1,0 +1,669 @@
+// The allocation test forbids Eigen's mallocs, which needs EIGEN_RUNTIME_NO_MALLOC before any
+// include; the unit-test executable defines it for every file (an ODR matter).
+#ifndef EIGEN_RUNTIME_NO_MALLOC
+#define EIGEN_RUNTIME_NO_MALLOC
+#endif
+
+#include <duet/map/phase_mapper.hpp>
+
+#include <support/model_files.hpp>
+#include <support/support.hpp>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numbers>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace {
+
+using duet::Index;
+using duet::Matrix;
+using duet::PhaseMapper;
+using duet::Vector;
+using support::same_bits;
+
+// One interaction along u ∈ [0, 1]: the user's 3 channels and the responder's 2.
+Vector user_at(double u) {
+  const double a = 1.5 * std::numbers::pi * u;
+  return Vector{{std::cos(a), std::sin(a), 2.0 * u - 1.0}};
+}
+Vector responder_at(double u) {
+  return Vector{{std::sin(std::numbers::pi * u), 0.5 * std::cos(std::numbers::pi * u)}};
+}
+
+// A take of n frames at u = (t / (n − 1))^γ, with sensor noise of standard deviation 0.02.
+struct Take {
+  Matrix user, responder;
+};
+Take take(Index n, double gamma, std::uint64_t seed) {
+  const Matrix noise = 0.02 * support::normal(5, n, seed);
+  Take k{Matrix(3, n), Matrix(2, n)};
+  for (Index t = 0; t < n; ++t) {
+    const double u = std::pow(static_cast<double>(t) / static_cast<double>(n - 1), gamma);
+    k.user.col(t) = user_at(u) + noise.col(t).head(3);
+    k.responder.col(t) = responder_at(u) + noise.col(t).tail(2);
+  }
+  return k;
+}
+
+struct Demos {
+  std::vector<Matrix> users, responders;
+  Take held_out = take(130, 1.05, 77);  // 130 frames, a speed no take had
+  explicit Demos(Index scale = 1) {
+    const Index lengths[] = {90, 100, 110, 120};
+    const double gammas[] = {1.0, 0.85, 1.15, 0.95};
+    for (int k = 0; k < 4; ++k) {
+      const Take t = take(lengths[k] / scale, gammas[k], 10 + static_cast<std::uint64_t>(k));
+      users.push_back(t.user);
+      responders.push_back(t.responder);
+    }
+  }
+};
+
+PhaseMapper fitted(const PhaseMapper::Params& params, const Demos& d) {
+  PhaseMapper m{params};
+  m.fit(d.users, d.responders);
+  return m;
+}
+
+// Everything a stream produces, frame by frame.
+struct Trace {
+  Matrix y, probability, response_spread;
+  Vector phase, spread;
+  Vector first, last;  // the beam's window, as doubles
+  Matrix joint;        // State::joint, column-major (N·V values: state s at tempo v is s + N·v)
+  Vector tempo;        // State::tempo
+};
+
+// Steps through `x` (masked where `mask` is given), from `state`.
+Trace run(const PhaseMapper& m, PhaseMapper::State& state, const Matrix& x,
+        const std::optional<Matrix>& mask = std::nullopt) {
+  const Index n = x.cols();
+  const auto tempos = static_cast<Index>(m.params().tempos.size());
+  Trace r{Matrix(m.output_dimension(), n), Matrix(m.states(), n), Matrix(m.output_dimension(), n),
+          Vector(n), Vector(n), Vector(n), Vector(n), Matrix(m.states() * tempos, n), Vector(n)};
+  Vector y(m.output_dimension());
+  for (Index t = 0; t < n; ++t) {
+    if (mask)
+      m.step(state, x.col(t), mask->col(t), y);
+    else
+      m.step(state, x.col(t), y);
+    r.y.col(t) = y;
+    r.probability.col(t) = state.probability;
+    r.response_spread.col(t) = state.response_spread;
+    r.phase(t) = state.phase;
+    r.spread(t) = state.phase_spread;
+    r.first(t) = static_cast<double>(state.first);
+    r.last(t) = static_cast<double>(state.last);
+    r.joint.col(t) = state.joint.reshaped();
+    r.tempo(t) = state.tempo;
+  }
+  return r;
+}
+Trace run(const PhaseMapper& m, const Matrix& x, const std::optional<Matrix>& mask = std::nullopt) {
+  PhaseMapper::State state = m.initial_state();
+  return run(m, state, x, mask);
+}
+
+::testing::AssertionResult same_run(const Trace& a, const Trace& b) {
+  for (const auto& [x, y, what] : {std::tuple{&a.y, &b.y, "y"},
+                                   std::tuple{&a.probability, &b.probability, "probability"},
+                                   std::tuple{&a.response_spread, &b.response_spread, "spread"},
+                                   std::tuple{&a.joint, &b.joint, "joint"}})
+    if (auto r = same_bits(*x, *y); !r) return r << " in " << what;
+  for (const auto& [x, y, what] : {std::tuple{&a.phase, &b.phase, "phase"},
+                                   std::tuple{&a.spread, &b.spread, "phase_spread"},
+                                   std::tuple{&a.first, &b.first, "first"},
+                                   std::tuple{&a.last, &b.last, "last"},
+                                   std::tuple{&a.tempo, &b.tempo, "tempo"}})
+    if (auto r = same_bits(*x, *y); !r) return r << " in " << what;
+  return ::testing::AssertionSuccess();
+}
+
+// The dense forward filter in the log domain over (phase, tempo), from the mapper's learned
+// quantities only: N·V states (state s at tempo v is s + N·v), a full NV×NV transition matrix
+// built from tempo_transitions() and tempo_switch as documented (first the tempo switch —
+// stay 1 − ε, each other tempo ε/(V − 1) — then the move at the new tempo, moves past the
+// end landing on the last state), every state kept, log-sum-exp normalisation. With one
+// tempo this is the plain N×N template filter.
+struct Reference {
+  Index n, tempos;
+  Matrix transition;  // (from, to)
+  Matrix mean, variance, response, response_variance;
+  Vector tempo_values;
+  double scale;
+  Vector log_p, first;  // log P(s, v); the first frame's P(s, v)
+  bool started = false;
+  explicit Reference(const PhaseMapper& m)
+      : n(m.states()),
+        tempos(static_cast<Index>(m.params().tempos.size())),
+        transition(Matrix::Zero(n * tempos, n * tempos)),
+        mean(m.learned_template().user_mean()),
+        variance(m.emission_variance()),
+        response(m.learned_template().responder_mean()),
+        response_variance(m.learned_template().responder_variance()),
+        tempo_values(Eigen::Map<const Vector>(m.params().tempos.data(), tempos)),
+        scale(m.params().emission_scale),
+        first(Vector::Zero(n * tempos)) {
+    const Matrix& moves = m.tempo_transitions();
+    const double eps = tempos > 1 ? m.params().tempo_switch : 0.0;
+    for (Index v = 0; v < tempos; ++v)
+      for (Index w = 0; w < tempos; ++w) {
+        const double change = v == w ? 1.0 - eps : eps / static_cast<double>(tempos - 1);
+        for (Index s = 0; s < n; ++s)
+          for (Index move = 0; move < moves.rows(); ++move)
+            transition(s + n * v, std::min(s + move, n - 1) + n * w) += change * moves(move, w);
+      }
+    // The first frame: P(s, v) = moves_v(s) / V, from state 0.
+    for (Index v = 0; v < tempos; ++v)
+      for (Index move = 0; move < moves.rows(); ++move)
+        first(std::min(move, n - 1) + n * v) += moves(move, v) / static_cast<double>(tempos);
+  }
+  // One step; `observed` weighs the channels (all zero: no emission at all).
+  Trace step(const Vector& x, const Vector& observed) {
+    const Index nv = transition.rows();
+    Vector lp(nv);
+    if (!started) {
+      lp = first.array().log();
+    } else {
+      const double top = log_p.maxCoeff();
+      const Vector p = (log_p.array() - top).exp();
+      lp = (transition.transpose() * p).array().log() + top;
+    }
+    started = true;
+    for (Index s = 0; s < n; ++s) {
+      double e = 0.0;  // the emission, shared by every tempo
+      for (Index c = 0; c < x.size(); ++c)
+        if (observed(c) != 0.0)
+          e += -0.5 * scale *
+               ((x(c) - mean(c, s)) * (x(c) - mean(c, s)) / variance(c, s) +
+                std::log(variance(c, s)));
+      for (Index v = 0; v < tempos; ++v) lp(s + n * v) += e;
+    }
+    const double top = lp.maxCoeff();
+    log_p = lp.array() - (top + std::log((lp.array() - top).exp().sum()));
+    const Vector pj = log_p.array().exp();
+    const Matrix joint = pj.reshaped(n, tempos);
+    const Vector p = joint.rowwise().sum();
+    Trace out;
+    out.joint = pj;
+    out.tempo = Vector::Constant(1, joint.colwise().sum().dot(tempo_values));
+    out.probability = p;
+    out.y = response * p;
+    const Vector second = (response_variance + response.cwiseAbs2()) * p;
+    out.response_spread = (second.array() - out.y.array().square()).max(0.0).sqrt().matrix();
+    const Vector phase = Vector::LinSpaced(n, 0.0, 1.0);
+    const double mean_phase = p.dot(phase);
+    out.phase = Vector::Constant(1, mean_phase);
+    out.spread = Vector::Constant(
+        1, std::sqrt(std::max(p.dot(phase.cwiseAbs2()) - mean_phase * mean_phase, 0.0)));
+    return out;
+  }
+};
+
+// The largest deviation of a mapper run from the reference over the same stream. Spreads
+// are compared squared: a spread is the root of a difference of two O(1) sums, so near 0 a
+// rounding of 1e-16 there would show as 1e-8 in the spread itself. The tempo is compared
+// relative to the largest tempo (it is a mean of values up to that).
+struct Deviation {
+  double y = 0, probability = 0, response_spread = 0, phase = 0, spread = 0, joint = 0, tempo = 0;
+  double worst() const {
+    return std::max({y, probability, response_spread, phase, spread, joint, tempo});
+  }
+};
+std::ostream& operator<<(std::ostream& o, const Deviation& d) {
+  return o << "y " << d.y << " P " << d.probability << " response_spread " << d.response_spread
+           << " phase " << d.phase << " spread " << d.spread << " joint " << d.joint << " tempo "
+           << d.tempo;
+}
+Deviation compare(const PhaseMapper& m, const Matrix& x, const Matrix& mask) {
+  const Trace got = run(m, x, mask);
+  Reference ref(m);
+  const double fastest = ref.tempo_values.maxCoeff();
+  Deviation d;
+  for (Index t = 0; t < x.cols(); ++t) {
+    const Trace want = ref.step(x.col(t), mask.col(t));
+    d.y = std::max(d.y, (got.y.col(t) - want.y).cwiseAbs().maxCoeff());
+    d.probability =
+        std::max(d.probability, (got.probability.col(t) - want.probability).cwiseAbs().maxCoeff());
+    d.response_spread =
+        std::max(d.response_spread, (got.response_spread.col(t).cwiseAbs2() -
+                                     want.response_spread.cwiseAbs2()).cwiseAbs().maxCoeff());
+    d.phase = std::max(d.phase, std::abs(got.phase(t) - want.phase(0)));
+    d.spread = std::max(d.spread, std::abs(got.spread(t) * got.spread(t) -
+                                           want.spread(0) * want.spread(0)));
+    d.joint = std::max(d.joint, (got.joint.col(t) - want.joint).cwiseAbs().maxCoeff());
+    d.tempo = std::max(d.tempo, std::abs(got.tempo(t) - want.tempo(0)) / fastest);
+  }
+  return d;
+}
+// A mask hiding one channel in turn on every fourth frame and everything on frames 60..64.
+Matrix some_mask(Index n) {
+  Matrix mask = Matrix::Ones(3, n);
+  for (Index t = 0; t < n; t += 4) mask((t / 4) % 3, t) = 0.0;
+  for (Index t = 60; t < std::min<Index>(65, n); ++t) mask.col(t).setZero();
+  return mask;
+}
+
+TEST(PhaseMapperTest, LearnsTheDocumentedTransitionsAndVariances) {
+  const Demos d;
+  const PhaseMapper m = fitted({}, d);
+  const Index k = m.params().max_skip;
+  ASSERT_EQ(m.transitions().size(), k + 1);
+  // The documented rule: one plus the moves counted along the state paths (longer ones as
+  // max_skip), normalised, floored at transition_floor, normalised again.
+  Vector counts = Vector::Ones(k + 1);
+  for (const std::vector<Index>& path : m.learned_template().state_paths())
+    for (std::size_t i = 1; i < path.size(); ++i) counts(std::min(path[i] - path[i - 1], k)) += 1;
+  Vector moves = (counts / counts.sum()).cwiseMax(m.params().transition_floor);
+  moves /= moves.sum();
+  EXPECT_MATRIX_NEAR(m.transitions(), moves, 1e-15, 0.0);
+  // The variance floor: variance_floor × the channel's mean template variance.
+  const Matrix& var = m.learned_template().user_variance();
+  ASSERT_EQ(m.emission_variance().rows(), 3);
+  ASSERT_EQ(m.emission_variance().cols(), m.states());
+  // (1e-15 relative: the channel means may be summed in another order.)
+  for (Index c = 0; c < 3; ++c)
+    for (Index s = 0; s < m.states(); ++s) {
+      const double want = std::max(var(c, s), m.params().variance_floor * var.row(c).mean());
+      EXPECT_NEAR(m.emission_variance()(c, s), want, 1e-15 * want) << c << " " << s;
+    }
+  EXPECT_EQ(m.input_dimension(), 3);
+  EXPECT_EQ(m.output_dimension(), 2);
+}
+
+TEST(PhaseMapperTest, WithoutTheBeamEqualsTheDenseLogDomainFilter) {
+  const Demos d;
+  // One tempo: the plain template HMM (the tempo bank is checked below).
+  const PhaseMapper exact = fitted({.beam = 0.0, .tempos = {1.0}}, d);
+  ASSERT_EQ(exact.tempo_transitions(), exact.transitions());
+  const Matrix& x = d.held_out.user;
+  // Every quantity is a probability or a mean of values ≤ 1.5 in size; the two filters
+  // differ only in rounding (linear domain with a per-step rescale vs log domain), and the
+  // filter forgets its past, so errors do not accumulate: measured ≤ 2e-15, bound 1e-9.
+  const Deviation all = compare(exact, x, Matrix::Ones(3, x.cols()));
+  EXPECT_LT(all.worst(), 1e-9) << all;
+  const Deviation masked = compare(exact, x, some_mask(x.cols()));
+  EXPECT_LT(masked.worst(), 1e-9) << masked;
+  // A template shorter than max_skip + 1 (3 states, moves up to 4): the moves past the end
+  // pile onto the last state, on the first frame too.
+  const Demos tiny(30);  // takes of 3 or 4 frames
+  const PhaseMapper short_one = fitted({.beam = 0.0, .tempos = {1.0}}, tiny);
+  ASSERT_LE(short_one.states(), 4);
+  const Matrix xs = x.leftCols(12);
+  EXPECT_LT(compare(short_one, xs, Matrix::Ones(3, 12)).worst(), 1e-9);
+  EXPECT_LT(compare(short_one, xs, some_mask(12)).worst(), 1e-9);
+}
+
+TEST(PhaseMapperTest, TheDefaultBeamStaysCloseToTheExactFilter) {
+  const Demos d;
+  const PhaseMapper beamed = fitted({.tempos = {1.0}}, d);
+  ASSERT_EQ(beamed.params().beam, 1e-10);
+  const Matrix& x = d.held_out.user;
+  // Each step drops only edge states predicted below 1e-10 of the peak, at most N = 100 of
+  // them: ≤ 1e-8 of the predicted mass. They lie far from the observed frame (their emission
+  // is no larger than their peers'), so renormalising moves the posterior by about that
+  // much; 130 steps adding up without any forgetting stay below 1.3e-6. Measured: 4.5e-11.
+  const Deviation all = compare(beamed, x, Matrix::Ones(3, x.cols()));
+  EXPECT_LT(all.worst(), 1.3e-6) << all;
+  const Deviation masked = compare(beamed, x, some_mask(x.cols()));
+  EXPECT_LT(masked.worst(), 1.3e-6) << masked;
+  // The same with the default tempo bank: the beam drops whole phases (every tempo) whose
+  // P(s) summed over the tempos is below 1e-10 of the peak, so the same bound holds.
+  // Measured: 4.2e-14 unmasked, 2.0e-11 masked (one tempo: 1.2e-12 and 3.8e-11).
+  const PhaseMapper bank = fitted({}, d);
+  ASSERT_EQ(bank.params().tempos.size(), 7u);
+  const Deviation bank_all = compare(bank, x, Matrix::Ones(3, x.cols()));
+  EXPECT_LT(bank_all.worst(), 1.3e-6) << bank_all;
+  const Deviation bank_masked = compare(bank, x, some_mask(x.cols()));
+  EXPECT_LT(bank_masked.worst(), 1.3e-6) << bank_masked;
+  // The beam did prune: the window is narrower than the N states at the end.
+  const Trace r = run(beamed, x);
+  EXPECT_LT(r.last(x.cols() - 1) - r.first(x.cols() - 1) + 1, static_cast<double>(beamed.states()));
+}
+
+TEST(PhaseMapperTest, MasksIgnoreUnobservedChannelsWhateverTheyHold) {
+  const Demos d;
+  const PhaseMapper m = fitted({}, d);
+  const Matrix& x = d.held_out.user;
+  const Index n = x.cols();
+  // An all-ones mask is the unmasked step, bit for bit.
+  EXPECT_TRUE(same_run(run(m, x, Matrix::Ones(3, n)), run(m, x)));
+  // Channel 1 unobserved: the true value, NaN or 1e300 there changes nothing.
+  Matrix mask = Matrix::Ones(3, n);
+  mask.row(1).setZero();
+  const Trace truth = run(m, x, mask);
+  Matrix nan = x, huge = x;
+  nan.row(1).setConstant(std::numeric_limits<double>::quiet_NaN());
+  huge.row(1).setConstant(1e300);
+  EXPECT_TRUE(same_run(run(m, nan, mask), truth));
+  EXPECT_TRUE(same_run(run(m, huge, mask), truth));
+  // A NaN is unobserved even where the mask says observed.
+  EXPECT_TRUE(same_run(run(m, nan, Matrix::Ones(3, n)), truth));
+  // Hiding a channel does change the answer (else the checks above prove nothing).
+  EXPECT_FALSE(same_run(truth, run(m, x)));
+}
+
+TEST(PhaseMapperTest, AnAllZeroMaskMovesThePhaseByTheTransitionsAlone) {
+  const Demos d;
+  const PhaseMapper m = fitted({.beam = 0.0, .tempos = {1.0}}, d);
+  const Matrix& x = d.held_out.user;
+  // From the start: 5 unobserved frames; then 40 observed, then 5 unobserved again, each
+  // against the reference with no emission where nothing is seen (1e-9 as above).
+  Matrix mask = Matrix::Ones(3, 50);
+  mask.leftCols(5).setZero();
+  mask.rightCols(5).setZero();
+  Matrix garbage = x.leftCols(50);
+  garbage.leftCols(5).setConstant(123.0);  // ignored: nothing observed
+  EXPECT_LT(compare(m, garbage, mask).worst(), 1e-9);
+  // The first unobserved frame is the prior: the moves out of state 0.
+  PhaseMapper::State s = m.initial_state();
+  Vector y(2);
+  m.step(s, x.col(0), Vector::Zero(3), y);
+  EXPECT_MATRIX_NEAR(s.probability.head(m.transitions().size()), m.transitions(), 0.0, 1e-15);
+  EXPECT_EQ(s.probability.tail(m.states() - m.transitions().size()).cwiseAbs().maxCoeff(), 0.0);
+  // With the default tempo bank the prior is P(s, v) = moves_v(s) / V, exactly as stored
+  // (one product by 1/V), and the joint filter follows the reference with and without
+  // emissions (1e-9 as above).
+  const PhaseMapper bank = fitted({.beam = 0.0}, d);
+  EXPECT_LT(compare(bank, garbage, mask).worst(), 1e-9);
+  const Matrix& moves = bank.tempo_transitions();
+  const auto tempos = static_cast<Index>(bank.params().tempos.size());
+  ASSERT_LT(moves.rows(), bank.states());
+  PhaseMapper::State b = bank.initial_state();
+  bank.step(b, x.col(0), Vector::Zero(3), y);
+  const Matrix prior = moves * (1.0 / static_cast<double>(tempos));
+  // (1e-15: the posterior is divided by its sum, 1 up to rounding.)
+  EXPECT_MATRIX_NEAR(b.joint.topRows(moves.rows()), prior, 1e-15, 0.0);
+  EXPECT_EQ(b.joint.bottomRows(bank.states() - moves.rows()).cwiseAbs().maxCoeff(), 0.0);
+  // P(s) sums the tempos; the mean tempo is the mean of the bank (each tempo's moves sum to 1).
+  EXPECT_MATRIX_NEAR(b.probability.head(moves.rows()), prior.rowwise().sum(), 1e-15, 0.0);
+  double mean_tempo = 0.0;
+  for (double v : bank.params().tempos) mean_tempo += v / static_cast<double>(tempos);
+  EXPECT_NEAR(b.tempo, mean_tempo, 1e-14);
+}
+
+TEST(PhaseMapperTest, IsDeterministicAndResetRestartsTheStream) {
+  const Demos d;
+  const PhaseMapper a = fitted({}, d), b = fitted({}, d);
+  const Matrix& x = d.held_out.user;
+  const Trace first = run(a, x);
+  EXPECT_TRUE(same_run(run(a, x), first));  // another state of the same mapper
+  EXPECT_TRUE(same_run(run(b, x), first));  // another fit from the same data
+  // reset after 40 frames: the stream replays as from a fresh state.
+  PhaseMapper::State s = a.initial_state();
+  (void)run(a, s, x.leftCols(40));
+  a.reset(s);
+  EXPECT_EQ(s.phase, 0.0);
+  EXPECT_EQ(s.phase_spread, 0.0);
+  EXPECT_EQ(s.tempo, 1.0);
+  EXPECT_EQ(s.joint.cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_TRUE(same_run(run(a, s, x), first));
+  // The same with masks.
+  const Matrix mask = some_mask(x.cols());
+  const Trace masked = run(a, x, mask);
+  (void)run(a, s, x.leftCols(70), mask.leftCols(70));
+  a.reset(s);
+  EXPECT_TRUE(same_run(run(a, s, x, mask), masked));
+}
+
+TEST(PhaseMapperTest, StepAndResetAllocateNothing) {
+  const Demos d;
+  const PhaseMapper m = fitted({}, d);
+  const Matrix& x = d.held_out.user;
+  const Matrix mask = some_mask(x.cols());
+  PhaseMapper::State s = m.initial_state();
+  Matrix out(2, x.cols());
+  Vector phase(x.cols());
+  Eigen::internal::set_is_malloc_allowed(false);
+  for (Index t = 0; t < x.cols(); ++t) {
+    m.step(s, x.col(t), out.col(t));
+    m.step(s, x.col(t), mask.col(t), out.col(t));
+    phase(t) = s.phase;
+    if (t % 50 == 49) m.reset(s);
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_TRUE(out.allFinite());
+  EXPECT_TRUE(phase.allFinite());
+}
+
+TEST(PhaseMapperTest, ThePhaseAdvancesThroughATrainingTake) {
+  const Demos d;
+  const PhaseMapper m = fitted({}, d);
+  for (std::size_t k = 0; k < d.users.size(); ++k) {
+    const Trace r = run(m, d.users[k]);
+    const Index n = d.users[k].cols();
+    // The prediction only moves mass forward, so the posterior mean can fall back only by
+    // the emission reweighting the previous posterior over its support, whose width is a few
+    // spreads: the rule allows 2 spreads (+1e-12 for rounding). Measured with the default
+    // tempo bank: the phase never falls (with one tempo the largest fall was 0.15 spreads).
+    for (Index t = 1; t < n; ++t)
+      EXPECT_GE(r.phase(t), r.phase(t - 1) - 2.0 * r.spread(t - 1) - 1e-12)
+          << "take " << k << " frame " << t;
+    // A take of the training set starts at its beginning and ends at its end; measured
+    // (default tempo bank) first ≤ 0.0054, last ≥ 0.989.
+    EXPECT_LE(r.phase(0), 0.05) << "take " << k;
+    EXPECT_GE(r.phase(n - 1), 0.95) << "take " << k;
+    // And answers the responder within the noise and the template's blur: measured RMS
+    // ≤ 0.0221 (default tempo bank) against the take's own responder (noise 0.02 per
+    // channel), bound 0.06.
+    const double rms = std::sqrt((r.y - d.responders[k]).squaredNorm() / static_cast<double>(2 * n));
+    EXPECT_LT(rms, 0.06) << "take " << k;
+  }
+}
+
+TEST(PhaseMapperTest, RoundTripsThroughBytesAndRefusesBadSettings) {
+  const Demos d;
+  const PhaseMapper m = fitted({.max_skip = 3, .emission_scale = 0.5}, d);
+  const PhaseMapper loaded = support::round_trip(m);
+  EXPECT_EQ(loaded.params().max_skip, 3);
+  EXPECT_EQ(loaded.params().emission_scale, 0.5);
+  EXPECT_TRUE(same_bits(loaded.transitions(), m.transitions()));
+  EXPECT_TRUE(same_bits(loaded.emission_variance(), m.emission_variance()));
+  EXPECT_TRUE(same_bits(loaded.tempo_transitions(), m.tempo_transitions()));
+  EXPECT_EQ(loaded.params().tempos, m.params().tempos);
+  EXPECT_EQ(loaded.params().tempo_switch, m.params().tempo_switch);
+  const Matrix& x = d.held_out.user;
+  EXPECT_TRUE(same_run(run(loaded, x), run(m, x)));
+  EXPECT_TRUE(same_run(run(loaded, x, some_mask(x.cols())), run(m, x, some_mask(x.cols()))));
+  // The payload starts after 24 header bytes, the signature and its 8-byte length; the seven
+  // settings come first (8 bytes each), checked once all are read.
+  const support::Bytes good = duet::to_bytes(m);
+  const std::size_t payload = 24 + duet::detail::signature<PhaseMapper>().size() + 8;
+  ASSERT_EQ(support::get_u64(good, payload), 0u);       // templates.iterations
+  ASSERT_EQ(support::get_u64(good, payload + 16), 3u);  // max_skip
+  // The settings end after 7 fields, the tempo list (an 8-byte count + 8 bytes per tempo)
+  // and tempo_switch: here the default bank of 7 tempos.
+  ASSERT_EQ(m.params().tempos.size(), 7u);
+  ASSERT_EQ(support::get_u64(good, payload + 56), m.params().tempos.size());  // the count
+  const std::size_t settings_end = payload + 7 * 8 + 8 + 8 * m.params().tempos.size() + 8;
+  ASSERT_EQ(support::get_u64(good, settings_end - 8),
+            std::bit_cast<std::uint64_t>(m.params().tempo_switch));
+  const std::string settled = "byte " + std::to_string(settings_end);
+  support::Bytes b = good;
+  support::put_u64(b, payload + 16, 0);
+  support::rechecksum(b);
+  EXPECT_TRUE(support::throws_with<duet::FormatError>(
+      [&] { (void)duet::from_bytes<PhaseMapper>(b); }, {settled, "Params::max_skip is 0"}));
+  b = good;
+  support::put_u64(b, payload, ~std::uint64_t{0});  // −1
+  support::rechecksum(b);
+  EXPECT_TRUE(support::throws_with<duet::FormatError>(
+      [&] { (void)duet::from_bytes<PhaseMapper>(b); }, {settled, "Params::iterations is -1"}));
+  b = good;
+  support::put_u64(b, payload + 48, std::bit_cast<std::uint64_t>(1.0));
+  support::rechecksum(b);
+  EXPECT_TRUE(support::throws_with<duet::FormatError>(
+      [&] { (void)duet::from_bytes<PhaseMapper>(b); }, {settled, "Params::beam is 1"}));
+  b = good;  // the second tempo made a copy of the first
+  support::put_u64(b, payload + 72, std::bit_cast<std::uint64_t>(m.params().tempos[0]));
+  support::rechecksum(b);
+  EXPECT_TRUE(support::throws_with<duet::FormatError>(
+      [&] { (void)duet::from_bytes<PhaseMapper>(b); },
+      {settled, "Params::tempos[1] repeats Params::tempos[0] (0.3)"}));
+  // Transitions that no longer sum to 1.
+  const std::size_t move0 =
+      support::find_u64(good, std::bit_cast<std::uint64_t>(m.transitions()(0)));
+  ASSERT_NE(move0, std::string::npos);
+  b = good;
+  support::put_u64(b, move0, std::bit_cast<std::uint64_t>(m.transitions()(0) + 0.5));
+  support::rechecksum(b);
+  EXPECT_TRUE(support::throws_with<duet::FormatError>(
+      [&] { (void)duet::from_bytes<PhaseMapper>(b); }, {"PhaseMapper transitions are not 4"}));
+}
+
+TEST(PhaseMapperTest, RejectsEveryBadSetting) {
+  const auto rejects = [](const PhaseMapper::Params& p, const std::string& fragment) {
+    return support::throws_with([&] { PhaseMapper{p}; }, {fragment});
+  };
+  EXPECT_TRUE(rejects({.templates = {.iterations = -1}}, "Params::iterations is -1"));
+  EXPECT_TRUE(rejects({.templates = {.tolerance = -1.0}}, "Params::tolerance is -1"));
+  EXPECT_TRUE(rejects({.max_skip = 0}, "PhaseMapper::PhaseMapper: Params::max_skip is 0 (expected 1..1000)"));
+  EXPECT_TRUE(rejects({.max_skip = 1001}, "Params::max_skip is 1001"));
+  EXPECT_TRUE(rejects({.transition_floor = -0.1}, "Params::transition_floor is -0.1 (expected a value in [0, 1))"));
+  EXPECT_TRUE(rejects({.transition_floor = 1.0}, "Params::transition_floor is 1"));
+  EXPECT_TRUE(rejects({.variance_floor = 0.0}, "Params::variance_floor is 0 (expected a finite value > 0)"));
+  EXPECT_TRUE(rejects({.variance_floor = std::numeric_limits<double>::infinity()}, "Params::variance_floor is inf"));
+  EXPECT_TRUE(rejects({.emission_scale = 0.0}, "Params::emission_scale is 0 (expected a finite value > 0)"));
+  EXPECT_TRUE(rejects({.emission_scale = std::numeric_limits<double>::quiet_NaN()}, "Params::emission_scale is nan"));
+  EXPECT_TRUE(rejects({.beam = -0.5}, "Params::beam is -0.5 (expected a value in [0, 1))"));
+  EXPECT_TRUE(rejects({.beam = 1.0}, "Params::beam is 1"));
+  EXPECT_TRUE(rejects({.tempos = {}}, "PhaseMapper::PhaseMapper: Params::tempos has 0 values (expected 1 to 64)"));
+  EXPECT_TRUE(rejects({.tempos = std::vector<double>(65, 1.0)}, "Params::tempos has 65 values (expected 1 to 64)"));
+  EXPECT_TRUE(rejects({.tempos = {1.0, 0.0}}, "Params::tempos[1] is 0 (expected a value in (0, 100])"));
+  EXPECT_TRUE(rejects({.tempos = {-0.5}}, "Params::tempos[0] is -0.5 (expected a value in (0, 100])"));
+  EXPECT_TRUE(rejects({.tempos = {1.0, 2.0, std::numeric_limits<double>::quiet_NaN()}}, "Params::tempos[2] is nan"));
+  EXPECT_TRUE(rejects({.tempos = {100.5}}, "Params::tempos[0] is 100.5 (expected a value in (0, 100])"));
+  EXPECT_TRUE(rejects({.tempos = {0.5, 1.0, 0.5}}, "Params::tempos[2] repeats Params::tempos[0] (0.5)"));
+  EXPECT_TRUE(rejects({.tempo_switch = -0.1}, "Params::tempo_switch is -0.1 (expected a value in [0, 1))"));
+  EXPECT_TRUE(rejects({.tempo_switch = 1.0}, "Params::tempo_switch is 1 (expected a value in [0, 1))"));
+  EXPECT_TRUE(rejects({.tempo_switch = std::numeric_limits<double>::quiet_NaN()}, "Params::tempo_switch is nan"));
+  // The edges are valid: 64 distinct tempos, tempo 100, no tempo switch.
+  std::vector<double> many(64);
+  for (std::size_t i = 0; i < many.size(); ++i) many[i] = 0.5 + 0.1 * static_cast<double>(i);
+  EXPECT_NO_THROW(PhaseMapper({.tempos = many}));
+  EXPECT_NO_THROW(PhaseMapper({.tempos = {100.0}, .tempo_switch = 0.0}));
+  const std::vector<Matrix> a = {support::normal(2, 10, 1)}, b = {support::normal(2, 9, 2)};
+  EXPECT_TRUE(support::throws_with([&] { PhaseMapper{}.fit(a, b); },
+                                   {"PhaseMapper::fit", "10 input frames and 9 output frames"}));
+}
+
+TEST(PhaseMapperTest, TheTempoTransitionsFollowTheStretchingRule) {
+  const Demos d;
+  // The default bank (max_skip 4), and a bank with a tempo so slow that its moves reach only 1
+  // and one whose stretched moves fall between whole moves (max_skip 3: 0.1·3 = 0.3, 2.5·3 = 7.5).
+  const std::vector<PhaseMapper::Params> settings = {
+      {}, {.max_skip = 3, .tempos = {0.1, 1.0, 2.5}}, {.tempos = {0.5, 1.0, 2.0}}};
+  for (const PhaseMapper::Params& p : settings) {
+    const PhaseMapper m = fitted(p, d);
+    const Matrix& got = m.tempo_transitions();
+    const Index k = p.max_skip;
+    const double fastest = *std::max_element(p.tempos.begin(), p.tempos.end());
+    const auto band = std::max(k, static_cast<Index>(std::ceil(fastest * static_cast<double>(k))));
+    ASSERT_EQ(got.rows(), band + 1);
+    ASSERT_EQ(got.cols(), static_cast<Index>(p.tempos.size()));
+    for (std::size_t t = 0; t < p.tempos.size(); ++t) {
+      const double v = p.tempos[t];
+      const auto col = got.col(static_cast<Index>(t));
+      SCOPED_TRACE("tempo " + std::to_string(v));
+      // Each column sums to 1 (1e-15: a sum of at most 13 values ≤ 1).
+      EXPECT_NEAR(col.sum(), 1.0, 1e-15);
+      EXPECT_GE(col.minCoeff(), 0.0);
+      if (v == 1.0) {  // the learned moves, bit for bit, and nothing beyond max_skip
+        EXPECT_TRUE(same_bits(col.head(k + 1), m.transitions()));
+        EXPECT_EQ(col.tail(band - k).cwiseAbs().maxCoeff(), 0.0);
+        continue;
+      }
+      // The rule: a move of m becomes v·m, split linearly between floor and ceil; the floor
+      // transition_floor on moves 0..reach, reach = max(1, ⌈v·max_skip⌉); normalised.
+      Vector want = Vector::Zero(band + 1);
+      for (Index move = 0; move <= k; ++move) {
+        const double at = v * static_cast<double>(move);
+        const double low = std::floor(at);
+        want(static_cast<Index>(low)) += (1.0 - (at - low)) * m.transitions()(move);
+        if (at > low) want(static_cast<Index>(low) + 1) += (at - low) * m.transitions()(move);
+      }
+      const auto reach =
+          std::max<Index>(1, static_cast<Index>(std::ceil(v * static_cast<double>(k))));
+      want.head(reach + 1) = want.head(reach + 1).cwiseMax(p.transition_floor);
+      want /= want.sum();
+      // The same operations in the same order: 1e-15 allows a different summation order.
+      EXPECT_MATRIX_NEAR(col, want, 1e-15, 0.0);
+      // The reach: every move up to it has probability (the floor 0.02 > 0), none beyond it.
+      EXPECT_GT(col.head(reach + 1).minCoeff(), 0.0);
+      if (reach < band) {
+        EXPECT_EQ(col.tail(band - reach).cwiseAbs().maxCoeff(), 0.0);
+      }
+    }
+  }
+}
+
+TEST(PhaseMapperTest, WithoutTheBeamEqualsTheDenseJointFilterOverTempos) {
+  const Demos d;
+  const Matrix& x = d.held_out.user;
+  // The default bank of 7 tempos and a 3-tempo bank, against the NV-state reference: as for
+  // one tempo, rounding only, and the filter forgets its past; measured ≤ 8.4e-16 (joint) and ≤ 7.8e-16
+  // (the squared response spread), bound 1e-9.
+  for (const PhaseMapper::Params& p :
+       {PhaseMapper::Params{.beam = 0.0}, PhaseMapper::Params{.beam = 0.0, .tempos = {0.5, 1.0, 2.0}}}) {
+    const PhaseMapper exact = fitted(p, d);
+    SCOPED_TRACE(std::to_string(p.tempos.size()) + " tempos");
+    const Deviation all = compare(exact, x, Matrix::Ones(3, x.cols()));
+    EXPECT_LT(all.worst(), 1e-9) << all;
+    const Deviation masked = compare(exact, x, some_mask(x.cols()));
+    EXPECT_LT(masked.worst(), 1e-9) << masked;
+    // The reference is not trivially satisfied: the tempo moved away from its prior mean.
+    const Trace r = run(exact, x);
+    EXPECT_GT(r.tempo.maxCoeff() - r.tempo.minCoeff(), 0.1);
+  }
+  // A template shorter than the fastest move (3 or 4 states, moves up to 12): the moves past
+  // the end pile onto the last state, on the first frame too.
+  const Demos tiny(30);
+  const PhaseMapper short_one = fitted({.beam = 0.0}, tiny);
+  ASSERT_LE(short_one.states(), 4);
+  const Matrix xs = x.leftCols(12);
+  EXPECT_LT(compare(short_one, xs, Matrix::Ones(3, 12)).worst(), 1e-9);
+  EXPECT_LT(compare(short_one, xs, some_mask(12)).worst(), 1e-9);
+}
+
+// `x` replayed `speed` times faster: frame i is x at time speed·i, linearly interpolated.
+Matrix faster(const Matrix& x, double speed) {
+  const auto n = static_cast<Index>(std::floor(static_cast<double>(x.cols() - 1) / speed)) + 1;
+  Matrix out(x.rows(), n);
+  for (Index i = 0; i < n; ++i) {
+    const double at = speed * static_cast<double>(i);
+    const auto low = std::min(static_cast<Index>(std::floor(at)), x.cols() - 2);
+    const double w = at - static_cast<double>(low);
+    out.col(i) = (1.0 - w) * x.col(low) + w * x.col(low + 1);
+  }
+  return out;
+}
+
+TEST(PhaseMapperTest, TheTempoBankFollowsAFastStream) {
+  const Demos d;
+  // A training-like take (101 frames, the training takes have 90..120; γ = 1, fresh noise)
+  // replayed 2.5× faster: 41 frames, the last at the take's end.
+  const Matrix x = faster(take(101, 1.0, 99).user, 2.5);
+  ASSERT_EQ(x.cols(), 41);
+  const PhaseMapper bank = fitted({}, d), one = fitted({.tempos = {1.0}}, d);
+  const Trace fast = run(bank, x), slow = run(one, x);
+  const Index end = x.cols() - 1;
+  // The bank settles on a fast tempo and reaches the end. Measured: tempo 2.49, phase 0.993
+  // (template of N = 100 states).
+  EXPECT_GT(fast.tempo(end), 1.5);
+  EXPECT_GE(fast.phase(end), 0.9);
+  // One tempo lags behind: its moves were learned at the demonstrations' speed. Measured: final
+  // phase 0.972, up to 0.086 behind the take's own phase i/40 on the way (the bank: at most 0.006
+  // ahead); mean |phase − i/40| 0.060 against the bank's 0.046.
+  EXPECT_GT(fast.phase(end), slow.phase(end));
+  const Vector truth = Vector::LinSpaced(x.cols(), 0.0, 1.0);
+  EXPECT_LT((fast.phase - truth).cwiseAbs().mean(), (slow.phase - truth).cwiseAbs().mean());
+}
+
+}  // namespace
