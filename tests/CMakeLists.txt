@@ -93,7 +93,9 @@ add_executable(duet_phase_realtime_tests realtime/phase_alloc_test.cpp)
 target_include_directories(duet_phase_realtime_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(duet_phase_realtime_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 target_link_libraries(duet_phase_realtime_tests PRIVATE duet::duet duet_warnings GTest::gtest_main)
-gtest_discover_tests(duet_phase_realtime_tests DISCOVERY_TIMEOUT 60)
+# The prefix keeps the counter's self-check (tests/support/counting_new.hpp, in both
+# real-time executables) from appearing twice under one name.
+gtest_discover_tests(duet_phase_realtime_tests TEST_PREFIX "phase_realtime." DISCOVERY_TIMEOUT 60)
 
 # The live server against real loopback sockets (examples/live/): disconnects, malformed and
 # truncated packets, a client that never reads.

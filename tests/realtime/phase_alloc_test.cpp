@@ -113,19 +113,32 @@ TEST(RealTimePhase, PcaPhaseMapperKnnStepsDoNotAllocate) {
   EXPECT_EQ(allocations_of_steps(model, false), 0);
 }
 
+// The nearest-neighbour blend (w = 0.3) searches the gated training frames into the State's
+// scratch: masked and unmasked steps still allocate nothing, with the default 20 neighbours
+// and with one.
+TEST(RealTimePhase, NearestBlendStepsDoNotAllocate) {
+  IdentityModel model{duet::Identity{}, duet::PhaseMapper{{.nearest_weight = 0.3}},
+                      duet::LinearExpander{}};
+  model.learn(duet::arm_mirroring());
+  ASSERT_EQ(model.mapper().params().nearest_weight, 0.3);  // the blend is on
+  EXPECT_EQ(allocations_of_steps(model, false), 0);
+  EXPECT_EQ(allocations_of_steps(model, true), 0);
+  IdentityModel one{duet::Identity{},
+                    duet::PhaseMapper{{.nearest_weight = 0.3, .nearest_count = 1}},
+                    duet::LinearExpander{}};
+  one.learn(duet::arm_mirroring());
+  EXPECT_EQ(allocations_of_steps(one, true), 0);
+  PcaModel pca{duet::Pca{{.dimension = 4}}, duet::PhaseMapper{{.nearest_weight = 0.3}},
+               duet::KnnExpander{{.k = 8}}};
+  pca.learn(duet::arm_mirroring());
+  EXPECT_EQ(allocations_of_steps(pca, false), 0);
+}
+
 // The exact filter (no beam) touches every state each step: still no allocation.
 TEST(RealTimePhase, ExactFilterDoesNotAllocate) {
   IdentityModel model{duet::Identity{}, duet::PhaseMapper{{.beam = 0.0}}, duet::LinearExpander{}};
   model.learn(duet::arm_mirroring());
   EXPECT_EQ(allocations_of_steps(model, true), 0);
-}
-
-TEST(RealTimePhase, TheCounterCounts) {
-  support::NoAllocScope scope;
-  Eigen::internal::set_is_malloc_allowed(true);  // only operator new is under test here
-  void* p = ::operator new(sizeof(int));  // an explicit call cannot be elided
-  ::operator delete(p);
-  EXPECT_EQ(scope.allocations(), 1);
 }
 
 }  // namespace

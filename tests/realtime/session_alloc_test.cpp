@@ -139,12 +139,4 @@ TEST(RealTime, FilteredStepDoesNotAllocate) {
   EXPECT_EQ(allocations_of_steps(model, {.smoothing = 4, .input = duet::OneEuro{}}), 0);
 }
 
-TEST(RealTime, TheCounterCounts) {
-  support::NoAllocScope scope;
-  Eigen::internal::set_is_malloc_allowed(true);  // only operator new is under test here
-  void* p = ::operator new(sizeof(int));  // an explicit call cannot be elided
-  ::operator delete(p);
-  EXPECT_EQ(scope.allocations(), 1);
-}
-
 }  // namespace

@@ -1,10 +1,14 @@
 #pragma once
 
 // Test-only: replaces every global operator new and delete of the executable with counting
-// ones and defines support::heap_allocations() (declared in no_alloc_scope.hpp). Include it
-// in exactly one translation unit of an executable (tests/realtime/*: one file each).
+// ones and defines support::heap_allocations() (declared in no_alloc_scope.hpp), and adds the
+// counter's own self-check, the test CountingNew.TheCounterCounts, to the executable. Include
+// it in exactly one translation unit of an executable (tests/realtime/*: one file each), built
+// with EIGEN_RUNTIME_NO_MALLOC and linked with GoogleTest.
 
 #include <support/no_alloc_scope.hpp>
+
+#include <gtest/gtest.h>
 
 #include <atomic>
 #include <cstdlib>
@@ -39,3 +43,13 @@ void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+// The counter itself: one explicit operator new inside a scope counts as exactly one (a
+// counter stuck at 0 would let every zero-allocation check pass).
+TEST(CountingNew, TheCounterCounts) {
+  support::NoAllocScope scope;
+  Eigen::internal::set_is_malloc_allowed(true);  // only operator new is under test here
+  void* p = ::operator new(sizeof(int));         // an explicit call cannot be elided
+  ::operator delete(p);
+  EXPECT_EQ(scope.allocations(), 1);
+}

@@ -5,6 +5,7 @@
 /// tracks where in the interaction the user is and answers with the responder's posture there.
 
 #include <duet/core/concepts.hpp>
+#include <duet/core/detail/nearest_list.hpp>
 #include <duet/core/detail/archive.hpp>
 #include <duet/core/error.hpp>
 #include <duet/core/types.hpp>
@@ -52,17 +53,29 @@ namespace duet {
 /// Partial observation: step(state, x, observed, y) uses only the channels with a nonzero
 /// entry in `observed`; with nothing observed the phase moves by the transitions alone.
 ///
+/// Nearest neighbours: with Params::nearest_weight w > 0, fit() also keeps every training
+/// frame (the user's features and the responder's frame) under the template state its
+/// demonstration was assigned to, and each step answers (1 − w)·(the posterior mean above) +
+/// w·(the mean responder frame of the Params::nearest_count training frames nearest to x),
+/// the neighbours sought only among the frames of the states holding at least 10⁻³ of the
+/// posterior's peak: frame-level nearest neighbours, gated by the phase. Under a mask the
+/// distance counts the observed channels only; with nothing observed the blend is skipped.
+/// State::response_spread stays the template's. On the HHI recordings w = 0.3 lowers the
+/// error on people the model has not seen (see @ref page_phase); the default 0 keeps the
+/// template HMM alone, and the fastest step.
+///
 /// @par Complexity
 /// fit: as duet::Template. step: O(B·(p + q + V·K)) for the B states in the beam (at most
 /// N, a few dozen when the filter is sure), V tempos and moves up to K = ⌈max tempo ·
-/// max_skip⌉, no allocation.
+/// max_skip⌉, plus O(C·(p + k)) for the C training frames of the gated states when the
+/// nearest-neighbour blend is on; no allocation.
 /// @ingroup mappers
 class PhaseMapper {
  public:
   /// @brief Settings; all fields have valid defaults.
   struct Params {
     Template::Params templates{};    ///< the template's DBA settings
-    Index max_skip = 4;              ///< the largest forward move per frame, ≥ 1
+    Index max_skip = 2;              ///< the largest forward move per frame, ≥ 1
     double transition_floor = 0.02;  ///< least probability of each move 0..max_skip, in [0, 1)
     double variance_floor = 3.0;     ///< emission variance floor, × the channel's mean, > 0
     double emission_scale = 0.1;     ///< multiplies the emission log-density, > 0
@@ -70,6 +83,9 @@ class PhaseMapper {
     /// the tempos tracked, each in (0, 100], distinct ({1}: the plain template HMM)
     std::vector<double> tempos = {0.3, 0.5, 0.7, 1.0, 1.4, 2.0, 3.0};
     double tempo_switch = 0.02;  ///< per-frame probability of changing tempo, in [0, 1)
+    /// the nearest training frames' share of the output, in [0, 1] (0: the template HMM alone)
+    double nearest_weight = 0.0;
+    Index nearest_count = 20;  ///< the training frames averaged by the blend, 1..10000
   };
 
   /// @brief The per-stream filter state.
@@ -88,6 +104,9 @@ class PhaseMapper {
     double tempo = 1.0;         ///< posterior mean of the tempo
     Index first = 0;  ///< the first state holding probability
     Index last = -1;  ///< the last state holding probability (below first: not started)
+    std::vector<Index> nearest_index;  ///< scratch: the nearest training frames (nearest_count)
+    Vector nearest_distance;           ///< scratch: their squared distances (nearest_count)
+    Vector nearest;                    ///< scratch: their mean responder frame (q)
   };
 
   PhaseMapper() = default;
@@ -128,6 +147,13 @@ class PhaseMapper {
                         params.tempo_switch < 1.0,
                     "PhaseMapper::PhaseMapper", "Params::tempo_switch is ",
                     params.tempo_switch, " (expected a value in [0, 1))");
+    detail::require(std::isfinite(params.nearest_weight) && params.nearest_weight >= 0.0 &&
+                        params.nearest_weight <= 1.0,
+                    "PhaseMapper::PhaseMapper", "Params::nearest_weight is ",
+                    params.nearest_weight, " (expected a value in [0, 1])");
+    detail::require(params.nearest_count >= 1 && params.nearest_count <= 10000,
+                    "PhaseMapper::PhaseMapper", "Params::nearest_count is ",
+                    params.nearest_count, " (expected 1..10000)");
   }
 
   /// @brief Learns the template and the transitions.
@@ -147,6 +173,7 @@ class PhaseMapper {
     Vector moves = counts / counts.sum();
     moves = moves.cwiseMax(params_.transition_floor);
     moves /= moves.sum();
+    keep_nearest_frames(t, inputs, outputs);
     template_ = std::move(t);
     moves_ = std::move(moves);
     derive();
@@ -169,7 +196,10 @@ class PhaseMapper {
             0.0,
             1.0,
             0,
-            -1};
+            -1,
+            std::vector<Index>(static_cast<std::size_t>(params_.nearest_count), 0),
+            Vector::Zero(params_.nearest_count),
+            Vector::Zero(output_dimension())};
     return s;
   }
   /// @brief Starts a new interaction: the next step starts from the first state.
@@ -236,12 +266,13 @@ class PhaseMapper {
   static constexpr std::string_view serial_name = "PhaseMapper";  // @ref page_model_files
   template <class Archive>
   void serialize(Archive& ar) {
-    ar(params_.templates.iterations, params_.templates.tolerance, params_.max_skip,
+    ar(params_.templates.iterations, params_.templates.tolerance, params_.templates.resolution,
+       params_.max_skip,
        params_.transition_floor, params_.variance_floor, params_.emission_scale, params_.beam,
-       params_.tempos, params_.tempo_switch);
+       params_.tempos, params_.tempo_switch, params_.nearest_weight, params_.nearest_count);
     ar.validate([&] { PhaseMapper check(params_); });
     template_.serialize(ar);
-    ar(moves_);
+    ar(moves_, nearest_user_, nearest_responder_, nearest_begin_);
     ar.check((template_.length() == 0 && moves_.size() == 0) ||
                  (moves_.size() == params_.max_skip + 1 && (moves_.array() >= 0.0).all() &&
                   std::abs(moves_.sum() - 1.0) < 1e-9),
@@ -249,11 +280,82 @@ class PhaseMapper {
              " probabilities summing to 1");
     ar.check(template_.length() > 0 || template_.user_mean().rows() == 0,
              "PhaseMapper template is empty");
+    ar.check(nearest_frames_agree(), "PhaseMapper nearest-neighbour frames do not match ",
+             params_.nearest_weight > 0.0 ? "the template" : "a zero nearest_weight (none kept)");
     if constexpr (Archive::loading) derive();
   }
   /// @endcond
 
  private:
+  // Keeps the training frames grouped by their assigned state, for the nearest-neighbour
+  // blend (none when it is off).
+  void keep_nearest_frames(const Template& t, std::span<const Matrix> inputs,
+                           std::span<const Matrix> outputs) {
+    nearest_user_.resize(0, 0);
+    nearest_responder_.resize(0, 0);
+    nearest_begin_.clear();
+    if (params_.nearest_weight == 0.0) return;
+    const auto n = static_cast<std::size_t>(t.length());
+    nearest_begin_.assign(n + 1, 0);
+    for (const std::vector<Index>& path : t.state_paths())
+      for (Index state : path) ++nearest_begin_[static_cast<std::size_t>(state) + 1];
+    for (std::size_t j = 0; j < n; ++j) nearest_begin_[j + 1] += nearest_begin_[j];
+    nearest_user_.resize(inputs[0].rows(), nearest_begin_.back());
+    nearest_responder_.resize(outputs[0].rows(), nearest_begin_.back());
+    std::vector<Index> next(nearest_begin_.begin(), nearest_begin_.end() - 1);
+    for (std::size_t demo = 0; demo < inputs.size(); ++demo) {
+      const std::vector<Index>& path = t.state_paths()[demo];
+      for (std::size_t f = 0; f < path.size(); ++f) {
+        const Index at = next[static_cast<std::size_t>(path[f])]++;
+        nearest_user_.col(at) = inputs[demo].col(static_cast<Index>(f));
+        nearest_responder_.col(at) = outputs[demo].col(static_cast<Index>(f));
+      }
+    }
+  }
+
+  // The kept training frames fit the settings and the template: none unless the blend is on
+  // and fitted; then per-state offsets from 0 to the frame count, never decreasing.
+  [[nodiscard]] bool nearest_frames_agree() const {
+    const auto frames = nearest_user_.cols();
+    if (params_.nearest_weight == 0.0 || template_.length() == 0)
+      return frames == 0 && nearest_responder_.size() == 0 && nearest_begin_.empty();
+    if (nearest_user_.rows() != template_.user_mean().rows() ||
+        nearest_responder_.rows() != template_.responder_mean().rows() ||
+        nearest_responder_.cols() != frames ||
+        nearest_begin_.size() != static_cast<std::size_t>(template_.length() + 1) ||
+        nearest_begin_.front() != 0 || nearest_begin_.back() != frames)
+      return false;
+    return std::is_sorted(nearest_begin_.begin(), nearest_begin_.end());
+  }
+
+  // The blend: (1 − w)·y + w·(the mean responder frame of the nearest training frames among
+  // the states holding at least 10⁻³ of the posterior's peak), over the observed channels.
+  void blend_nearest(State& s, FrameIn x, Index first, FrameOut y) const noexcept {
+    const double observed = s.weight.sum();
+    if (nearest_begin_.empty() || !(observed > 0.0)) return;
+    const bool every = observed == static_cast<double>(s.weight.size());
+    auto post = s.probability.segment(first, s.last - first + 1);
+    const double support = 1e-3 * post.maxCoeff();
+    const Index k = params_.nearest_count;
+    Index count = 0;
+    for (Index j = 0; j < post.size(); ++j) {
+      if (post(j) < support) continue;
+      const auto state = static_cast<std::size_t>(first + j);
+      for (Index f = nearest_begin_[state]; f < nearest_begin_[state + 1]; ++f) {
+        const double d = every ? (nearest_user_.col(f) - x).squaredNorm()
+                               : (s.weight.array() * (nearest_user_.col(f) - x).array().square()).sum();
+        count = detail::insert_nearest(f, d, k, count, s.nearest_index.data(),
+                                       s.nearest_distance.data());
+      }
+    }
+    if (count == 0) return;
+    s.nearest.setZero();
+    for (Index i = 0; i < count; ++i)
+      s.nearest += nearest_responder_.col(s.nearest_index[static_cast<std::size_t>(i)]);
+    const double w = params_.nearest_weight;
+    y = (1.0 - w) * y + (w / static_cast<double>(count)) * s.nearest;
+  }
+
   // The emission constants and the responder's second moments, from the template.
   void derive() {
     const Matrix& var = template_.user_variance();
@@ -441,6 +543,7 @@ class PhaseMapper {
     const double second = post.dot(phase_squared_.segment(first, width));
     s.phase = mean_phase;
     s.phase_spread = std::sqrt(std::max(second - mean_phase * mean_phase, 0.0));
+    if (params_.nearest_weight > 0.0) blend_nearest(s, x, first, y);
   }
 
   Params params_{};
@@ -449,6 +552,10 @@ class PhaseMapper {
   Matrix variance_, inverse_variance_, log_variance_, second_moment_, tempo_moves_;
   std::vector<Index> tempo_reach_;  // the largest move at each tempo
   Vector log_norm_, phase_, phase_squared_;  // −½·scale·Σ log variance per state; s/(N − 1)
+  // The training frames grouped by state (the blend's): state j's are columns
+  // nearest_begin_[j] .. nearest_begin_[j + 1] − 1.
+  Matrix nearest_user_, nearest_responder_;
+  std::vector<Index> nearest_begin_;
 };
 
 static_assert(Mapper<PhaseMapper>);

@@ -85,14 +85,18 @@ struct DtwAlignment {
 ///
 /// fit() averages the user sequences by DTW barycenter averaging (Petitjean et al. 2011):
 /// it starts from the medoid sequence (the one with the smallest total DTW cost to the
-/// others), then repeatedly aligns every sequence to the current average with duet::dtw and
+/// others), resampled by linear interpolation to Params::resolution times its length
+/// (at least one frame), then repeatedly aligns every sequence to the current average with duet::dtw and
 /// replaces each template frame by the mean of the frames aligned to it, until the total cost
 /// stops falling (by less than Params::tolerance, relatively) or after Params::iterations
 /// further rounds. The template is then the mean of the frames aligned to each frame of that
 /// last average (one more round; with Params::iterations = 0, the default, the mean of the
 /// frames aligned to the medoid, which keeps the medoid's timing). On the HHI recordings more
 /// rounds lower the DTW cost but make a template the live filter tracks less well: the
-/// averaging squeezes the takes' pauses and the phase can stall (see @ref page_phase). The responder side is carried
+/// averaging squeezes the takes' pauses and the phase can stall (see @ref page_phase). A
+/// coarser template (the default resolution 0.5: each template frame stands for about two
+/// demonstration frames) averages more frames into each and, on the HHI recordings, answers
+/// people it has not seen better than one at the medoid's full rate. The responder side is carried
 /// along the user side's alignment: template frame s of the responder is the mean of the
 /// responder frames at the user frames aligned to s. Each template frame also keeps the
 /// variance of those frames, per channel, for both people.
@@ -113,6 +117,8 @@ class Template {
     /// the medoid's timing)
     Index iterations = 0;
     double tolerance = 1e-4;   ///< stop once the total cost falls by less than this share, ≥ 0
+    /// template frames per frame of the medoid, in (0, 1] (1: the medoid's own rate)
+    double resolution = 0.5;
   };
 
   Template() = default;
@@ -125,6 +131,10 @@ class Template {
     detail::require(std::isfinite(params.tolerance) && params.tolerance >= 0.0,
                     "Template::Template", "Params::tolerance is ", params.tolerance,
                     " (expected a finite value >= 0)");
+    detail::require(std::isfinite(params.resolution) && params.resolution > 0.0 &&
+                        params.resolution <= 1.0,
+                    "Template::Template", "Params::resolution is ", params.resolution,
+                    " (expected a value in (0, 1])");
   }
 
   /// @brief Learns the template from matching user and responder sequences.
@@ -147,7 +157,7 @@ class Template {
       medoid = static_cast<std::size_t>(std::min_element(total.begin(), total.end()) -
                                         total.begin());
     }
-    Matrix average = users[medoid];
+    Matrix average = resampled(users[medoid], params_.resolution);
     std::vector<DtwAlignment> alignments(count);
     double previous = std::numeric_limits<double>::infinity();
     iterations_ = 0;
@@ -214,7 +224,7 @@ class Template {
   static constexpr std::string_view serial_name = "Template";  // @ref page_model_files
   template <class Archive>
   void serialize(Archive& ar) {
-    ar(params_.iterations, params_.tolerance);
+    ar(params_.iterations, params_.tolerance, params_.resolution);
     ar.validate([&] { Template check(params_); });
     ar(user_mean_, user_variance_, responder_mean_, responder_variance_, cost_, iterations_,
        paths_);
@@ -234,6 +244,25 @@ class Template {
   /// @endcond
 
  private:
+  // The frames resampled to max(1, round(resolution · T)) by linear interpolation; frame i
+  // sits at i·(T − 1)/(m − 1), so the first and last frames are kept and resolution 1 copies.
+  static Matrix resampled(const Matrix& frames, double resolution) {
+    const Index n = frames.cols();
+    const Index m = std::clamp<Index>(
+        static_cast<Index>(std::lround(resolution * static_cast<double>(n))), 1, n);
+    if (m == n) return frames;
+    if (m == 1) return frames.col(0);
+    Matrix out(frames.rows(), m);
+    const double step = static_cast<double>(n - 1) / static_cast<double>(m - 1);
+    for (Index i = 0; i < m; ++i) {
+      const double at = static_cast<double>(i) * step;
+      const Index low = std::min(static_cast<Index>(at), n - 2);
+      const double f = at - static_cast<double>(low);
+      out.col(i) = (1.0 - f) * frames.col(low) + f * frames.col(low + 1);
+    }
+    return out;
+  }
+
   // New template frames: the mean of the sequence frames aligned to each.
   static Matrix barycenter(std::span<const Matrix> sequences,
                            const std::vector<DtwAlignment>& alignments, Index n) {

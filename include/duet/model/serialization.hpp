@@ -26,7 +26,7 @@ namespace duet {
 
 /// @brief The version of the model file format this library writes and reads.
 /// @ingroup io
-inline constexpr std::uint32_t model_format_version = 1;
+inline constexpr std::uint32_t model_format_version = 2;
 
 /// @brief Types duet::save and duet::load accept: every reducer, mapper and expander of the
 /// library, duet::Windowed of a serialisable mapper, the frame filters JointLimits,
@@ -69,7 +69,7 @@ template <Serializable T>
   detail::Writer w(out);
   w.put_bytes(detail::model_magic);
   w.put(model_format_version, 4);
-  w.put(0, 4);  // flags: none defined in version 1
+  w.put(0, 4);  // flags: none defined
   const std::string signature = detail::signature<T>();
   w.put(signature.size(), 8);
   w.put_bytes(signature);

@@ -18,6 +18,8 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -291,11 +293,11 @@ TEST(PhaseMapperTest, WithoutTheBeamEqualsTheDenseLogDomainFilter) {
   EXPECT_LT(all.worst(), 1e-9) << all;
   const Deviation masked = compare(exact, x, some_mask(x.cols()));
   EXPECT_LT(masked.worst(), 1e-9) << masked;
-  // A template shorter than max_skip + 1 (3 states, moves up to 4): the moves past the end
-  // pile onto the last state, on the first frame too.
+  // A template shorter than max_skip + 1 (2 states at the default resolution, moves up to 2):
+  // the moves past the end pile onto the last state, on the first frame too.
   const Demos tiny(30);  // takes of 3 or 4 frames
   const PhaseMapper short_one = fitted({.beam = 0.0, .tempos = {1.0}}, tiny);
-  ASSERT_LE(short_one.states(), 4);
+  ASSERT_LE(short_one.states(), short_one.params().max_skip);
   const Matrix xs = x.leftCols(12);
   EXPECT_LT(compare(short_one, xs, Matrix::Ones(3, 12)).worst(), 1e-9);
   EXPECT_LT(compare(short_one, xs, some_mask(12)).worst(), 1e-9);
@@ -472,22 +474,26 @@ TEST(PhaseMapperTest, RoundTripsThroughBytesAndRefusesBadSettings) {
   const Matrix& x = d.held_out.user;
   EXPECT_TRUE(same_run(run(loaded, x), run(m, x)));
   EXPECT_TRUE(same_run(run(loaded, x, some_mask(x.cols())), run(m, x, some_mask(x.cols()))));
-  // The payload starts after 24 header bytes, the signature and its 8-byte length; the seven
-  // settings come first (8 bytes each), checked once all are read.
+  // The payload starts after 24 header bytes, the signature and its 8-byte length; the eight
+  // scalar settings come first (8 bytes each), checked once all are read.
   const support::Bytes good = duet::to_bytes(m);
   const std::size_t payload = 24 + duet::detail::signature<PhaseMapper>().size() + 8;
   ASSERT_EQ(support::get_u64(good, payload), 0u);       // templates.iterations
-  ASSERT_EQ(support::get_u64(good, payload + 16), 3u);  // max_skip
-  // The settings end after 7 fields, the tempo list (an 8-byte count + 8 bytes per tempo)
-  // and tempo_switch: here the default bank of 7 tempos.
+  ASSERT_EQ(support::get_u64(good, payload + 16),
+            std::bit_cast<std::uint64_t>(m.params().templates.resolution));
+  ASSERT_EQ(support::get_u64(good, payload + 24), 3u);  // max_skip
+  // The settings end after 8 fields, the tempo list (an 8-byte count + 8 bytes per tempo),
+  // tempo_switch, nearest_weight and nearest_count: here the default bank of 7 tempos.
   ASSERT_EQ(m.params().tempos.size(), 7u);
-  ASSERT_EQ(support::get_u64(good, payload + 56), m.params().tempos.size());  // the count
-  const std::size_t settings_end = payload + 7 * 8 + 8 + 8 * m.params().tempos.size() + 8;
-  ASSERT_EQ(support::get_u64(good, settings_end - 8),
+  ASSERT_EQ(support::get_u64(good, payload + 64), m.params().tempos.size());  // the count
+  const std::size_t settings_end = payload + 8 * 8 + 8 + 8 * m.params().tempos.size() + 3 * 8;
+  ASSERT_EQ(support::get_u64(good, settings_end - 24),
             std::bit_cast<std::uint64_t>(m.params().tempo_switch));
+  ASSERT_EQ(support::get_u64(good, settings_end - 8),
+            static_cast<std::uint64_t>(m.params().nearest_count));
   const std::string settled = "byte " + std::to_string(settings_end);
   support::Bytes b = good;
-  support::put_u64(b, payload + 16, 0);
+  support::put_u64(b, payload + 24, 0);
   support::rechecksum(b);
   EXPECT_TRUE(support::throws_with<duet::FormatError>(
       [&] { (void)duet::from_bytes<PhaseMapper>(b); }, {settled, "Params::max_skip is 0"}));
@@ -497,12 +503,12 @@ TEST(PhaseMapperTest, RoundTripsThroughBytesAndRefusesBadSettings) {
   EXPECT_TRUE(support::throws_with<duet::FormatError>(
       [&] { (void)duet::from_bytes<PhaseMapper>(b); }, {settled, "Params::iterations is -1"}));
   b = good;
-  support::put_u64(b, payload + 48, std::bit_cast<std::uint64_t>(1.0));
+  support::put_u64(b, payload + 56, std::bit_cast<std::uint64_t>(1.0));
   support::rechecksum(b);
   EXPECT_TRUE(support::throws_with<duet::FormatError>(
       [&] { (void)duet::from_bytes<PhaseMapper>(b); }, {settled, "Params::beam is 1"}));
   b = good;  // the second tempo made a copy of the first
-  support::put_u64(b, payload + 72, std::bit_cast<std::uint64_t>(m.params().tempos[0]));
+  support::put_u64(b, payload + 80, std::bit_cast<std::uint64_t>(m.params().tempos[0]));
   support::rechecksum(b);
   EXPECT_TRUE(support::throws_with<duet::FormatError>(
       [&] { (void)duet::from_bytes<PhaseMapper>(b); },
@@ -556,7 +562,7 @@ TEST(PhaseMapperTest, RejectsEveryBadSetting) {
 
 TEST(PhaseMapperTest, TheTempoTransitionsFollowTheStretchingRule) {
   const Demos d;
-  // The default bank (max_skip 4), and a bank with a tempo so slow that its moves reach only 1
+  // The default bank (max_skip 2), and a bank with a tempo so slow that its moves reach only 1
   // and one whose stretched moves fall between whole moves (max_skip 3: 0.1·3 = 0.3, 2.5·3 = 7.5).
   const std::vector<PhaseMapper::Params> settings = {
       {}, {.max_skip = 3, .tempos = {0.1, 1.0, 2.5}}, {.tempos = {0.5, 1.0, 2.0}}};
@@ -664,6 +670,287 @@ TEST(PhaseMapperTest, TheTempoBankFollowsAFastStream) {
   EXPECT_GT(fast.phase(end), slow.phase(end));
   const Vector truth = Vector::LinSpaced(x.cols(), 0.0, 1.0);
   EXPECT_LT((fast.phase - truth).cwiseAbs().mean(), (slow.phase - truth).cwiseAbs().mean());
+}
+
+// The nearest-neighbour blend, written out from its documentation: the training frames
+// under the state their demonstration was assigned (learned_template().state_paths()),
+// in state order, then demonstration order, then frame order.
+struct Neighbours {
+  Matrix user, responder;
+  std::vector<Index> state;
+  Neighbours(const PhaseMapper& m, const Demos& d) {
+    const auto& paths = m.learned_template().state_paths();
+    Index total = 0;
+    for (const Matrix& u : d.users) total += u.cols();
+    user.resize(3, total);
+    responder.resize(2, total);
+    Index at = 0;
+    for (Index s = 0; s < m.states(); ++s)
+      for (std::size_t demo = 0; demo < d.users.size(); ++demo)
+        for (std::size_t f = 0; f < paths[demo].size(); ++f)
+          if (paths[demo][f] == s) {
+            user.col(at) = d.users[demo].col(static_cast<Index>(f));
+            responder.col(at) = d.responders[demo].col(static_cast<Index>(f));
+            state.push_back(s);
+            ++at;
+          }
+    EXPECT_EQ(at, total);  // every frame has one state in 0..N − 1
+  }
+};
+
+// What the blend should answer after a step of the w > 0 mapper: `hmm` is the w = 0 mapper's
+// output for the same frame, `p` the posterior over the states (State::probability) inside
+// the window first..last; `seen` the observed channels. Counts the candidates in `gated`.
+Vector blended(const Neighbours& nb, const Vector& hmm, const Vector& p, Index first, Index last,
+               const Vector& x, const std::vector<bool>& seen, double w, Index k, Index& gated) {
+  gated = 0;
+  if (std::find(seen.begin(), seen.end(), true) == seen.end()) return hmm;  // nothing observed
+  const double peak = p.segment(first, last - first + 1).maxCoeff();
+  std::vector<std::pair<double, Index>> candidates;  // (squared distance, frame)
+  for (Index f = 0; f < nb.user.cols(); ++f) {
+    const Index s = nb.state[static_cast<std::size_t>(f)];
+    if (s < first || s > last || p(s) < 1e-3 * peak) continue;
+    double d2 = 0.0;
+    for (Index c = 0; c < x.size(); ++c)
+      if (seen[static_cast<std::size_t>(c)]) d2 += (nb.user(c, f) - x(c)) * (nb.user(c, f) - x(c));
+    candidates.emplace_back(d2, f);
+  }
+  gated = static_cast<Index>(candidates.size());
+  // Stable: equal distances keep the earlier frame in the order above.
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  const auto used = std::min<std::size_t>(static_cast<std::size_t>(k), candidates.size());
+  Vector mean = Vector::Zero(2);
+  for (std::size_t i = 0; i < used; ++i) mean += nb.responder.col(candidates[i].second);
+  mean /= static_cast<double>(used);
+  return (1.0 - w) * hmm + w * mean;
+}
+
+// The largest |y − reference| of the blended mapper over a stream (masked where given), with
+// the w = 0 mapper `plain` as the HMM part. Also checks the HMM part is the same in both, and
+// that frames with nothing observed answer the w = 0 output bit for bit; `blended_frames`
+// counts the frames where the blend moved the output, `mean_gated` the mean candidate count.
+struct BlendCheck {
+  double worst = 0.0, mean_gated = 0.0;
+  Index blended_frames = 0, blind_frames = 0, fewer_than_k = 0;
+};
+BlendCheck check_blend(const PhaseMapper& m, const PhaseMapper& plain, const Demos& d,
+                       const Matrix& x, const std::optional<Matrix>& mask = std::nullopt) {
+  const Trace got = run(m, x, mask), hmm = run(plain, x, mask);
+  // The HMM part does not depend on w: the same posterior bit for bit.
+  EXPECT_TRUE(same_bits(got.probability, hmm.probability));
+  EXPECT_TRUE(same_bits(got.joint, hmm.joint));
+  EXPECT_TRUE(same_bits(got.response_spread, hmm.response_spread));  // the template's
+  const Neighbours nb(m, d);
+  const double w = m.params().nearest_weight;
+  const Index k = m.params().nearest_count;
+  BlendCheck out;
+  for (Index t = 0; t < x.cols(); ++t) {
+    std::vector<bool> seen(3);
+    for (Index c = 0; c < 3; ++c)
+      seen[static_cast<std::size_t>(c)] = (!mask || (*mask)(c, t) != 0.0) && std::isfinite(x(c, t));
+    const auto first = static_cast<Index>(got.first(t)), last = static_cast<Index>(got.last(t));
+    // No probability outside the window (so gating inside it is gating over all states).
+    const Vector p = got.probability.col(t);
+    EXPECT_EQ(p.head(first).cwiseAbs().sum() + p.tail(m.states() - 1 - last).cwiseAbs().sum(), 0.0);
+    Index gated = 0;
+    const Vector want = blended(nb, hmm.y.col(t), p, first, last, x.col(t), seen, w, k, gated);
+    out.worst = std::max(out.worst, (got.y.col(t) - want).cwiseAbs().maxCoeff());
+    out.mean_gated += static_cast<double>(gated) / static_cast<double>(x.cols());
+    if (gated < k) ++out.fewer_than_k;
+    if (gated == 0) {
+      ++out.blind_frames;
+      EXPECT_TRUE(same_bits(got.y.col(t), hmm.y.col(t))) << "frame " << t;
+    } else if (got.y.col(t) != hmm.y.col(t)) {
+      ++out.blended_frames;
+    }
+  }
+  return out;
+}
+
+// The held-out stream with NaN in the channels the mask hides (they must be ignored).
+Matrix hidden_as_nan(const Matrix& x, const Matrix& mask) {
+  Matrix out = x;
+  for (Index t = 0; t < x.cols(); ++t)
+    for (Index c = 0; c < x.rows(); ++c)
+      if (mask(c, t) == 0.0) out(c, t) = std::numeric_limits<double>::quiet_NaN();
+  return out;
+}
+
+TEST(PhaseMapperTest, TheNearestBlendEqualsTheBruteForceNeighbours) {
+  const Demos d;
+  const PhaseMapper plain = fitted({}, d);
+  ASSERT_EQ(plain.params().nearest_weight, 0.0);  // the default: no blend
+  const Matrix& x = d.held_out.user;
+  const Matrix mask = some_mask(x.cols());  // frames 60..64 observe nothing
+  const Matrix nan_x = hidden_as_nan(x, mask);
+  for (const Index k : {Index{1}, Index{3}, Index{20}, Index{10000}}) {
+    SCOPED_TRACE("k " + std::to_string(k));
+    const PhaseMapper m = fitted({.nearest_weight = 0.3, .nearest_count = k}, d);
+    ASSERT_EQ(m.states(), plain.states());
+    // y is (1 − w)·(≤ 1.5) + w·(a mean of ≤ k frames of size ≤ 1.1), and the same neighbours
+    // are found unless two distances tie within rounding: the sums differ only in order,
+    // 1e-12. Measured: 0 (k = 1), 2.2e-16 (k = 3), 1.1e-16 (k = 20, 10000); masked ≤ 1.1e-16.
+    const BlendCheck all = check_blend(m, plain, d, x);
+    EXPECT_LT(all.worst, 1e-12);
+    EXPECT_EQ(all.blind_frames, 0);
+    // The blend did act on every frame (else the comparison proves little).
+    EXPECT_EQ(all.blended_frames, x.cols());
+    const BlendCheck masked = check_blend(m, plain, d, nan_x, mask);
+    EXPECT_LT(masked.worst, 1e-12);
+    EXPECT_EQ(masked.blind_frames, 5);  // frames 60..64: the w = 0 output, bit for bit
+    EXPECT_EQ(masked.blended_frames, x.cols() - 5);
+    // k = 10000 exceeds the 420 training frames: every gated frame is averaged, which pins
+    // the gate itself (a gate at 1e-4 of the peak instead fails here by 0.016; for k ≤ 20 the
+    // frames it adds are never among the nearest). Measured: 46.0 gated frames per step on
+    // average, never fewer than 20.
+    if (k == 10000) {
+      EXPECT_EQ(all.fewer_than_k, x.cols());
+    } else {
+      EXPECT_EQ(all.fewer_than_k, 0);
+    }
+    EXPECT_GT(all.mean_gated, 20.0);
+    EXPECT_LT(all.mean_gated, 420.0);  // the gate drops frames
+  }
+}
+
+// Equal distances keep the earlier frame: a demonstration repeated (same user frames, so the
+// same state path and the same distances, bit for bit) with its responder shifted by 0.5.
+TEST(PhaseMapperTest, TheNearestBlendBreaksTiesByDemonstrationOrder) {
+  Demos d;
+  d.users.push_back(d.users[1]);
+  d.responders.push_back((d.responders[1].array() + 0.5).matrix());
+  const PhaseMapper plain = fitted({}, d);
+  const Matrix& x = d.users[1];  // a training take: its own frames lie at distance 0
+  for (const Index k : {Index{1}, Index{2}}) {
+    SCOPED_TRACE("k " + std::to_string(k));
+    const PhaseMapper m = fitted({.nearest_weight = 1.0, .nearest_count = k}, d);
+    const auto& paths = m.learned_template().state_paths();
+    ASSERT_EQ(paths[4], paths[1]);
+    EXPECT_LT(check_blend(m, plain, d, x).worst, 1e-12);  // 1e-12 as above
+    // Directly: where the frame's own state is gated, k = 1 answers the first copy's
+    // responder frame bit for bit (never the shifted one), and k = 2 the mean of both,
+    // r + 0.25 (two terms of size ≤ 1.1: 1e-15).
+    const Trace r = run(m, x);
+    Index exact = 0;
+    for (Index t = 0; t < x.cols(); ++t) {
+      const Vector want = k == 1 ? Vector(d.responders[1].col(t))
+                                 : Vector(d.responders[1].col(t).array() + 0.25);
+      if ((r.y.col(t) - want).cwiseAbs().maxCoeff() <= (k == 1 ? 0.0 : 1e-15)) ++exact;
+      EXPECT_NE(r.y.col(t), d.responders[4].col(t)) << "frame " << t;
+    }
+    // Measured: every one of the 100 frames (a training take: its own state is always gated).
+    EXPECT_EQ(exact, x.cols());
+  }
+}
+
+TEST(PhaseMapperTest, AWeightOfOneAnswersTheNeighboursMeanAlone) {
+  const Demos d;
+  const PhaseMapper plain = fitted({}, d);
+  const PhaseMapper m = fitted({.nearest_weight = 1.0, .nearest_count = 3}, d);
+  const Matrix& x = d.held_out.user;
+  const Matrix mask = some_mask(x.cols());
+  // The reference with w = 1 is 0·hmm + mean: the neighbours' mean, 1e-12 as above.
+  EXPECT_LT(check_blend(m, plain, d, x).worst, 1e-12);
+  EXPECT_LT(check_blend(m, plain, d, x, mask).worst, 1e-12);
+  // Directly: at the first frame the answer is the mean of the 3 nearest gated training
+  // frames' responders, whatever the template says.
+  const Neighbours nb(m, d);
+  PhaseMapper::State s = m.initial_state();
+  Vector y(2);
+  m.step(s, x.col(0), y);
+  Index gated = 0;
+  const Vector mean = blended(nb, Vector::Constant(2, 1e6), s.probability, s.first, s.last,
+                              x.col(0), {true, true, true}, 1.0, 3, gated);
+  ASSERT_GE(gated, 3);
+  EXPECT_MATRIX_NEAR(y, mean, 0.0, 1e-12);
+  // (The 10⁶ stand-in for the HMM output above had weight 0.) Not the template's answer.
+  EXPECT_FALSE(same_bits(run(m, x).y, run(plain, x).y));
+}
+
+TEST(PhaseMapperTest, RefusesBadNearestSettings) {
+  const auto rejects = [](const PhaseMapper::Params& p, const std::string& fragment) {
+    return support::throws_with([&] { PhaseMapper{p}; }, {fragment});
+  };
+  EXPECT_TRUE(rejects({.nearest_weight = -0.1},
+                      "PhaseMapper::PhaseMapper: Params::nearest_weight is -0.1 (expected a value in [0, 1])"));
+  EXPECT_TRUE(rejects({.nearest_weight = 1.5}, "Params::nearest_weight is 1.5 (expected a value in [0, 1])"));
+  EXPECT_TRUE(rejects({.nearest_weight = std::numeric_limits<double>::quiet_NaN()},
+                      "Params::nearest_weight is nan"));
+  EXPECT_TRUE(rejects({.nearest_count = 0},
+                      "PhaseMapper::PhaseMapper: Params::nearest_count is 0 (expected 1..10000)"));
+  EXPECT_TRUE(rejects({.nearest_count = 10001}, "Params::nearest_count is 10001 (expected 1..10000)"));
+  EXPECT_TRUE(rejects({.templates = {.resolution = 0.0}}, "Params::resolution is 0"));
+  // The edges are valid.
+  EXPECT_NO_THROW(PhaseMapper({.nearest_weight = 0.0, .nearest_count = 1}));
+  EXPECT_NO_THROW(PhaseMapper({.nearest_weight = 1.0, .nearest_count = 10000}));
+  // The defaults: no blend, 20 neighbours, moves up to 2 states.
+  const PhaseMapper::Params p;
+  EXPECT_EQ(p.nearest_weight, 0.0);
+  EXPECT_EQ(p.nearest_count, 20);
+  EXPECT_EQ(p.max_skip, 2);
+}
+
+TEST(PhaseMapperTest, TheBlendRoundTripsThroughBytesAndKeepsFramesOnlyWhenOn) {
+  const Demos d;
+  const Matrix& x = d.held_out.user;
+  const Matrix mask = some_mask(x.cols());
+  const PhaseMapper on = fitted({.nearest_weight = 0.3, .nearest_count = 5}, d);
+  const PhaseMapper off = fitted({}, d);
+  for (const PhaseMapper* m : {&on, &off}) {
+    SCOPED_TRACE("w " + std::to_string(m->params().nearest_weight));
+    const PhaseMapper loaded = support::round_trip(*m);
+    EXPECT_EQ(loaded.params().nearest_weight, m->params().nearest_weight);
+    EXPECT_EQ(loaded.params().nearest_count, m->params().nearest_count);
+    EXPECT_EQ(loaded.params().templates.resolution, 0.5);
+    EXPECT_TRUE(same_run(run(loaded, x), run(*m, x)));
+    EXPECT_TRUE(same_run(run(loaded, x, mask), run(*m, x, mask)));
+  }
+  // The w > 0 file holds the 420 training frames (3 user + 2 responder doubles each) and the
+  // N + 1 state offsets on top of the w = 0 file, nothing else: the w = 0 mapper keeps none.
+  const support::Bytes with = duet::to_bytes(on), without = duet::to_bytes(off);
+  ASSERT_EQ(on.states(), off.states());
+  const auto n = static_cast<std::size_t>(on.states());
+  EXPECT_EQ(with.size() - without.size(), 8 * 5 * 420 + 8 * (n + 1));
+  // A file whose nearest_weight disagrees with the frames it holds is refused. The settings
+  // end (see RoundTripsThroughBytesAndRefusesBadSettings) with nearest_weight, nearest_count.
+  const std::size_t payload = 24 + duet::detail::signature<PhaseMapper>().size() + 8;
+  const std::size_t weight_at = payload + 8 * 8 + 8 + 8 * 7 + 8;
+  ASSERT_EQ(support::get_u64(with, weight_at), std::bit_cast<std::uint64_t>(0.3));
+  ASSERT_EQ(support::get_u64(without, weight_at), std::bit_cast<std::uint64_t>(0.0));
+  support::Bytes b = without;
+  support::put_u64(b, weight_at, std::bit_cast<std::uint64_t>(0.3));
+  support::rechecksum(b);
+  EXPECT_TRUE(support::throws_with<duet::FormatError>(
+      [&] { (void)duet::from_bytes<PhaseMapper>(b); },
+      {"PhaseMapper nearest-neighbour frames do not match the template"}));
+  b = with;
+  support::put_u64(b, weight_at, std::bit_cast<std::uint64_t>(0.0));
+  support::rechecksum(b);
+  EXPECT_TRUE(support::throws_with<duet::FormatError>(
+      [&] { (void)duet::from_bytes<PhaseMapper>(b); },
+      {"PhaseMapper nearest-neighbour frames do not match a zero nearest_weight (none kept)"}));
+  b = with;
+  support::put_u64(b, weight_at + 8, 0);  // nearest_count 0
+  support::rechecksum(b);
+  EXPECT_TRUE(support::throws_with<duet::FormatError>(
+      [&] { (void)duet::from_bytes<PhaseMapper>(b); }, {"Params::nearest_count is 0"}));
+}
+
+TEST(PhaseMapperTest, TheBlendIsDeterministic) {
+  const Demos d;
+  const PhaseMapper::Params p{.nearest_weight = 0.3, .nearest_count = 7};
+  const PhaseMapper a = fitted(p, d), b = fitted(p, d);
+  const Matrix& x = d.held_out.user;
+  const Matrix mask = some_mask(x.cols());
+  EXPECT_TRUE(same_run(run(a, x), run(b, x)));
+  EXPECT_TRUE(same_run(run(a, x, mask), run(b, x, mask)));
+  EXPECT_EQ(duet::to_bytes(a), duet::to_bytes(b));
+  // A reset replays the stream as from a fresh state, blend included.
+  PhaseMapper::State s = a.initial_state();
+  (void)run(a, s, x.leftCols(40));
+  a.reset(s);
+  EXPECT_TRUE(same_run(run(a, s, x), run(b, x)));
 }
 
 }  // namespace

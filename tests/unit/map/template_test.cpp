@@ -1,11 +1,17 @@
 #include <duet/map/template.hpp>
 
+#include <duet/model/serialization.hpp>
+
+#include <support/model_files.hpp>
 #include <support/support.hpp>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <string>
+#include <utility>
 #include <numbers>
 #include <vector>
 
@@ -95,7 +101,7 @@ TEST(DtwTest, RejectsEmptyMismatchedAndNonFiniteSequences) {
 TEST(TemplateTest, OneSequenceIsItsOwnTemplate) {
   const std::vector<Matrix> users = {support::trajectory(3, 30, 7)};
   const std::vector<Matrix> responders = {support::trajectory(2, 30, 8)};
-  duet::Template t;
+  duet::Template t{{.resolution = 1.0}};  // the medoid's own rate (the default halves it)
   t.fit(users, responders);
   // Aligned to itself frame for frame, each template frame is the mean of one frame: exact.
   EXPECT_TRUE(same_bits(t.user_mean(), users[0]));
@@ -140,8 +146,10 @@ struct Warped {
 TEST(TemplateTest, AveragesTimeWarpedCopiesOntoTheCurve) {
   const Warped data;
   // Tolerance 0: DBA runs until the alignments stop changing, so the last alignments (to the
-  // template itself) are the ones its frames average, and can be recomputed below.
-  duet::Template t{{.iterations = 20, .tolerance = 0.0}};
+  // template itself) are the ones its frames average, and can be recomputed below. Resolution
+  // 1: DBA from the medoid itself, whose total cost the final one cannot exceed (checked at
+  // the end; a coarser start has fewer frames and may end above it).
+  duet::Template t{{.iterations = 20, .tolerance = 0.0, .resolution = 1.0}};
   t.fit(data.users, data.responders);
   EXPECT_LT(t.iterations(), 20);  // converged (5 rounds measured)
   const Index n = t.length();
@@ -271,6 +279,166 @@ TEST(TemplateTest, RejectsBadSettingsAndSequences) {
   const std::vector<Matrix> none;
   EXPECT_TRUE(support::throws_with([&] { duet::Template{}.fit(none, none); },
                                    {"Template::fit", "no sequences"}));
+}
+
+// The medoid by its definition: the smallest total DTW cost to the others (the first on a tie).
+std::size_t medoid_of(const std::vector<Matrix>& users) {
+  std::size_t best = 0;
+  double lowest = std::numeric_limits<double>::infinity();
+  for (std::size_t a = 0; a < users.size(); ++a) {
+    double total = 0.0;
+    for (std::size_t b = 0; b < users.size(); ++b)
+      if (b != a) total += duet::dtw(users[a], users[b]).cost;
+    if (total < lowest) {
+      lowest = total;
+      best = a;
+    }
+  }
+  return best;
+}
+
+// The documented resampling, written out: m = clamp(round(r·T), 1, T) frames, frame i at
+// position i·(T − 1)/(m − 1) between its two neighbours (m = 1: frame 0).
+Index resampled_length(double resolution, Index n) {
+  return std::clamp<Index>(static_cast<Index>(std::lround(resolution * static_cast<double>(n))),
+                           1, n);
+}
+Matrix resample(const Matrix& x, double resolution) {
+  const Index n = x.cols(), m = resampled_length(resolution, n);
+  Matrix out(x.rows(), m);
+  for (Index i = 0; i < m; ++i) {
+    const double at = m == 1 ? 0.0
+                             : static_cast<double>(i * (n - 1)) / static_cast<double>(m - 1);
+    const auto low = static_cast<Index>(std::floor(at));
+    const Index high = std::min(low + 1, n - 1);
+    const double f = at - static_cast<double>(low);
+    out.col(i) = (1.0 - f) * x.col(low) + f * x.col(high);
+  }
+  return out;
+}
+
+TEST(TemplateTest, WithoutRoundsIsTheMeanOfTheFramesAlignedToTheResampledMedoid) {
+  const Warped data;
+  const std::size_t medoid = medoid_of(data.users);
+  for (const double resolution : {1.0, 0.5, 0.3}) {
+    SCOPED_TRACE("resolution " + std::to_string(resolution));
+    duet::Template t{{.iterations = 0, .resolution = resolution}};
+    t.fit(data.users, data.responders);
+    // The explicit construction: align every sequence to the resampled medoid with dtw and
+    // average the frames matched to each of its frames, user and responder alike.
+    const Matrix start = resample(data.users[medoid], resolution);
+    const Index n = start.cols();
+    ASSERT_EQ(t.length(), n);
+    Matrix user = Matrix::Zero(3, n), responder = Matrix::Zero(3, n);
+    Vector count = Vector::Zero(n);
+    double cost = 0.0;
+    for (std::size_t k = 0; k < data.users.size(); ++k) {
+      const duet::DtwAlignment al = duet::dtw(start, data.users[k]);
+      cost += al.cost;
+      for (const auto& [s, f] : al.path) {
+        user.col(s) += data.users[k].col(f);
+        responder.col(s) += data.responders[k].col(f);
+        count(s) += 1.0;
+      }
+    }
+    for (Index s = 0; s < n; ++s) {
+      user.col(s) /= count(s);
+      responder.col(s) /= count(s);
+    }
+    // Sums of at most a few dozen frames of size ≤ 4 (responder), added in the same order;
+    // only the resampling's positions may round differently (i·((T − 1)/(m − 1)) against
+    // (i·(T − 1))/(m − 1), 1 ulp), which could only matter through a near-tie in dtw: 1e-12.
+    // Measured: the means agree bit for bit at all three resolutions, the cost to the last
+    // bits at 0.5 (the start frames differ by an ulp there).
+    EXPECT_MATRIX_NEAR(t.user_mean(), user, 0.0, 1e-12);
+    EXPECT_MATRIX_NEAR(t.responder_mean(), responder, 0.0, 1e-12);
+    EXPECT_NEAR(t.cost(), cost, 1e-12 * cost);
+    EXPECT_EQ(t.iterations(), 0);
+    // Not trivially the start itself: the other copies' frames, warped onto it, move it.
+    EXPECT_GT((t.user_mean() - start).cwiseAbs().maxCoeff(), 1e-3);
+  }
+}
+
+TEST(TemplateTest, TheLengthIsTheRoundedShareOfTheMedoid) {
+  // One sequence of T = 7 frames is its own medoid.
+  const std::vector<Matrix> users = {support::trajectory(2, 7, 41)};
+  const std::vector<Matrix> responders = {support::trajectory(2, 7, 42)};
+  // round(r·7): 0.5 → 3.5 → 4 (halves round away from 0), 0.3 → 2.1 → 2, 0.93 → 6.51 → 7,
+  // 1 → 7, 0.01 → 0.07 → 0 → at least 1, 0.15 → 1.05 → 1.
+  const std::pair<double, Index> cases[] = {{0.5, 4}, {0.3, 2}, {0.93, 7},
+                                            {1.0, 7}, {0.01, 1}, {0.15, 1}};
+  for (const auto& [resolution, want] : cases) {
+    duet::Template t{{.resolution = resolution}};
+    t.fit(users, responders);
+    EXPECT_EQ(t.length(), want) << "resolution " << resolution;
+    EXPECT_EQ(resampled_length(resolution, 7), want);
+    // Every frame is assigned a state inside the template.
+    ASSERT_EQ(t.state_paths().size(), 1u);
+    EXPECT_EQ(t.state_paths()[0].front(), 0);
+    EXPECT_EQ(t.state_paths()[0].back(), want - 1);
+  }
+  // One template frame: every frame is aligned to it, so it is the mean of the whole take
+  // (7 terms: 1e-12) and its variance the take's population variance.
+  duet::Template one{{.resolution = 0.01}};
+  one.fit(users, responders);
+  EXPECT_MATRIX_NEAR(one.user_mean(), users[0].rowwise().mean(), 0.0, 1e-12);
+  EXPECT_MATRIX_NEAR(one.responder_mean(), responders[0].rowwise().mean(), 0.0, 1e-12);
+  const Matrix centred = users[0].colwise() - users[0].rowwise().mean();
+  EXPECT_MATRIX_NEAR(one.user_variance(), centred.cwiseAbs2().rowwise().mean(), 0.0, 1e-12);
+  // Several sequences: the medoid's length sets it (Warped: lengths 40, 47, 55, 36).
+  const Warped data;
+  const Index medoid = data.users[medoid_of(data.users)].cols();
+  for (const double resolution : {0.5, 0.3, 0.77, 1.0}) {
+    duet::Template t{{.resolution = resolution}};
+    t.fit(data.users, data.responders);
+    EXPECT_EQ(t.length(), resampled_length(resolution, medoid)) << "resolution " << resolution;
+  }
+  // The default is 0.5.
+  EXPECT_EQ(duet::Template::Params{}.resolution, 0.5);
+  EXPECT_EQ(duet::Template{}.params().resolution, 0.5);
+}
+
+TEST(TemplateTest, RejectsAResolutionOutsideZeroToOne) {
+  EXPECT_TRUE(support::throws_with(
+      [] { duet::Template{{.resolution = 0.0}}; },
+      {"Template::Template: Params::resolution is 0 (expected a value in (0, 1])"}));
+  EXPECT_TRUE(support::throws_with([] { duet::Template{{.resolution = -0.1}}; },
+                                   {"Params::resolution is -0.1 (expected a value in (0, 1])"}));
+  EXPECT_TRUE(support::throws_with([] { duet::Template{{.resolution = 1.5}}; },
+                                   {"Params::resolution is 1.5 (expected a value in (0, 1])"}));
+  EXPECT_TRUE(support::throws_with(
+      [] { duet::Template{{.resolution = std::numeric_limits<double>::quiet_NaN()}}; },
+      {"Params::resolution is nan"}));
+  EXPECT_TRUE(support::throws_with(
+      [] { duet::Template{{.resolution = std::numeric_limits<double>::infinity()}}; },
+      {"Params::resolution is inf"}));
+  // The edges of (0, 1]: the smallest positive double and 1 are valid.
+  EXPECT_NO_THROW(duet::Template({.resolution = std::numeric_limits<double>::denorm_min()}));
+  EXPECT_NO_THROW(duet::Template({.resolution = 1.0}));
+}
+
+TEST(TemplateTest, TheResolutionSurvivesARoundTrip) {
+  const Warped data;
+  duet::Template t{{.iterations = 2, .resolution = 0.3}};
+  t.fit(data.users, data.responders);
+  const duet::Template loaded = support::round_trip(t);  // also checks the bytes rewrite alike
+  EXPECT_EQ(loaded.params().resolution, 0.3);
+  EXPECT_EQ(loaded.params().iterations, 2);
+  EXPECT_EQ(loaded.length(), t.length());
+  EXPECT_TRUE(same_bits(loaded.user_mean(), t.user_mean()));
+  EXPECT_TRUE(same_bits(loaded.responder_variance(), t.responder_variance()));
+  EXPECT_EQ(loaded.state_paths(), t.state_paths());
+  // A resolution outside (0, 1] in the file is refused by name. The settings open the
+  // payload (24 header bytes, the signature and its 8-byte length): iterations, tolerance,
+  // then the resolution.
+  const support::Bytes good = duet::to_bytes(t);
+  const std::size_t at = 24 + duet::detail::signature<duet::Template>().size() + 8 + 16;
+  ASSERT_EQ(support::get_u64(good, at), std::bit_cast<std::uint64_t>(0.3));
+  support::Bytes bad = good;
+  support::put_u64(bad, at, std::bit_cast<std::uint64_t>(1.5));
+  support::rechecksum(bad);
+  EXPECT_TRUE(support::throws_with<duet::FormatError>(
+      [&] { (void)duet::from_bytes<duet::Template>(bad); }, {"Params::resolution is 1.5"}));
 }
 
 }  // namespace

@@ -301,7 +301,7 @@ TEST(SessionPhaseTest, PhaseMapperReportsThePhase) {
         << r.phase_spread;
     ASSERT_EQ(r.phase, session.stream().mapper.phase);
     ASSERT_EQ(r.phase_spread, session.stream().mapper.phase_spread);
-    // The filter is left to right; its posterior mean moves by about one state (1/239) a
+    // The filter is left to right; its posterior mean moves by about half a state (1/119) a
     // frame on the take it learned from. Largest backward move, measured: 0.
     back = std::max(back, previous - r.phase);
     previous = r.phase;
@@ -309,10 +309,11 @@ TEST(SessionPhaseTest, PhaseMapperReportsThePhase) {
     last = r.phase;
   }
   EXPECT_LT(back, 1.0 / 239.0);
-  // The template is as long as a take (240 states): the learned take starts in state 0 or 1
-  // and ends in the last state (measured: 6.4e-20 and 1).
-  EXPECT_LT(first, 0.01);
-  EXPECT_GT(last, 0.99);
+  // The template has half a take's length (120 states, the default resolution 0.5): the
+  // learned take starts within the first state and ends within the last two (measured:
+  // 0.0035 and 0.989; one state is 1/119 = 0.0084).
+  EXPECT_LT(first, 1.0 / 119.0);
+  EXPECT_GT(last, 1.0 - 2.0 / 119.0);
   // Invalid frames have no phase.
   duet::Vector bad = training_user().frames.col(0);
   bad[0] = nan;

@@ -4,6 +4,7 @@
 /// @brief Exact k-nearest-neighbour search over a fixed point set; the only file that
 /// includes nanoflann.
 
+#include <duet/core/detail/nearest_list.hpp>
 #include <duet/core/error.hpp>
 #include <duet/core/types.hpp>
 
@@ -20,22 +21,6 @@ namespace duet::detail {
 /// an exact brute-force scan. nanoflann allocates once per query when its dimension is
 /// dynamic, so dimensions above this bound do not use it.
 inline constexpr int max_tree_dimension = 16;
-
-/// Offers a candidate to a sorted list of the `k` nearest so far (`count` of them filled):
-/// inserts it in ascending order of squared distance, dropping the farthest when full.
-/// Equal distances keep the earlier candidate first. Returns the new count.
-inline Index insert_nearest(Index candidate, Scalar squared_distance, Index k, Index count,
-                            Index* indices, Scalar* squared) noexcept {
-  if (count == k && !(squared_distance < squared[k - 1])) return count;
-  Index j = count < k ? count++ : k - 1;
-  for (; j > 0 && squared[j - 1] > squared_distance; --j) {
-    squared[j] = squared[j - 1];
-    indices[j] = indices[j - 1];
-  }
-  squared[j] = squared_distance;
-  indices[j] = candidate;
-  return count;
-}
 
 /// An immutable, exact k-nearest-neighbour index over the columns of a d×N matrix.
 ///
