@@ -3,11 +3,15 @@
 // both side by side).
 //
 // BM_PhaseMapper_Step/<p>/<beam>: p user features (24 or 6), q = 24 responder channels,
-// max_skip 4; beam 10 is Params::beam = 1e-10 (the default), beam 0 is the exact filter
-// (every state kept). The mapper is fitted on 5 seeded synthetic takes of 300 frames (smooth
+// max_skip 4 and a template at the medoid's full rate (Template::Params::resolution 1, so 300
+// states); beam 10 is Params::beam = 1e-10 (the default), beam 0 is the exact filter (every
+// state kept). The mapper is fitted on 5 seeded synthetic takes of 300 frames (smooth
 // curves of a time-warped phase, plus noise); the held-out take (another seed) is stepped
 // frame by frame, cycling through it with a reset at its end. Counter `states` is the mean
 // number of states in the beam per step.
+//
+// BM_PhaseMapper_Blend/<p>: the same with the nearest-neighbour blend on
+// (Params::nearest_weight 0.3, nearest_count 20; 1,500 training frames, about 5 per state).
 //
 //   build/bench/benchmarks/duet_benchmarks --benchmark_filter=BM_PhaseMapper
 //   env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE /usr/bin/python3 benchmarks/peers/phase.py
@@ -70,8 +74,9 @@ Take take(duet::Index p, duet::Index frames, std::uint64_t seed) {
   return out;
 }
 
-// The mapper for p user features and the given beam, fitted on takes with seeds 1..5.
-duet::PhaseMapper fitted(duet::Index p, double beam) {
+// The mapper for p user features, the given beam and blend weight, fitted on takes with seeds
+// 1..5.
+duet::PhaseMapper fitted(duet::Index p, double beam, double nearest_weight = 0.0) {
   std::vector<duet::Matrix> users, responders;
   for (duet::Index k = 0; k < training_takes; ++k) {
     Take demo = take(p, template_frames, static_cast<std::uint64_t>(k + 1));
@@ -79,7 +84,10 @@ duet::PhaseMapper fitted(duet::Index p, double beam) {
     responders.push_back(std::move(demo.responder));
   }
   duet::PhaseMapper::Params params;
+  params.templates.resolution = 1.0;
+  params.max_skip = 4;
   params.beam = beam;
+  params.nearest_weight = nearest_weight;
   duet::PhaseMapper mapper(params);
   mapper.fit(users, responders);
   if (mapper.states() != template_frames) {
@@ -90,11 +98,8 @@ duet::PhaseMapper fitted(duet::Index p, double beam) {
   return mapper;
 }
 
-void BM_PhaseMapper_Step(benchmark::State& state) {
-  const duet::Index p = state.range(0);
-  const double beam =
-      state.range(1) == 0 ? 0.0 : std::pow(10.0, -static_cast<double>(state.range(1)));
-  const duet::PhaseMapper mapper = fitted(p, beam);
+// Steps `mapper` through a held-out take for as long as the benchmark runs; counter `states`.
+void step_through(benchmark::State& state, const duet::PhaseMapper& mapper, duet::Index p) {
   const duet::Matrix stream = take(p, template_frames, 100).user;  // held out
   duet::PhaseMapper::State s = mapper.initial_state();
   duet::Vector y(responder_channels);
@@ -118,10 +123,23 @@ void BM_PhaseMapper_Step(benchmark::State& state) {
 #endif
   state.SetItemsProcessed(state.iterations());
   state.counters["states"] = width / static_cast<double>(state.iterations());
+}
+
+void BM_PhaseMapper_Step(benchmark::State& state) {
+  const duet::Index p = state.range(0);
+  const double beam =
+      state.range(1) == 0 ? 0.0 : std::pow(10.0, -static_cast<double>(state.range(1)));
+  step_through(state, fitted(p, beam), p);
   char label[32];
   std::snprintf(label, sizeof label, beam == 0.0 ? "exact" : "beam %g", beam);
   state.SetLabel(label);
 }
 BENCHMARK(BM_PhaseMapper_Step)->ArgsProduct({{24, 6}, {10, 0}});
+
+void BM_PhaseMapper_Blend(benchmark::State& state) {
+  const duet::Index p = state.range(0);
+  step_through(state, fitted(p, 1e-10, 0.3), p);
+}
+BENCHMARK(BM_PhaseMapper_Blend)->Arg(24)->Arg(6);
 
 }  // namespace

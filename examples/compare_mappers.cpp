@@ -21,15 +21,16 @@
 // Part 3, phase-aware interaction on the same folds: duet::PhaseMapper (a template HMM over the
 // user's body-frame joints, duet::Identity, expanded by duet::LinearExpander) beside the mean
 // pose, the nearest pose, the offline DTW of the held-out user to the template and the
-// perfect-phase floor (the responder's own DTW to the template's responder). Its three settings
-// (variance floor, emission scale, DBA rounds) are chosen per fold from an 18-point grid by an
-// inner leave-one-pair-out loop over the training pairs only, never the held-out pair; the
-// tempo bank is the default one. Then: the responder's
-// start pose given to Session::reset (both duet::StartBlend rules, τ chosen by the inner loop
-// for the Offset rule); a blend with the nearest pose, its weight also chosen by the inner loop; the held-out pair replayed at
-// 0.3×, 0.5×, 2× and 2.5× speed (user and responder resampled alike, ratio to the recorded
-// speed); the right elbow and hand masked for a random 30% of frames (ratio to unmasked); and
-// whether the phase estimate stays monotone within its spread and reaches the end.
+// perfect-phase floor (the responder's own DTW to the template's responder). PhaseMapper runs
+// with the library's defaults, and with choices made by an inner leave-one-pair-out loop that
+// never sees the held-out pair (every other pair of every interaction and direction held out
+// in turn, learned from the remaining pairs): its setting from an 18-point grid (variance
+// floor × emission scale × template resolution), the weight of its nearest-neighbour blend,
+// and τ for the responder's start pose given to Session::reset (both duet::StartBlend rules).
+// Then, with the defaults: the held-out pair replayed at 0.3×, 0.5×, 2× and 2.5× speed (user
+// and responder resampled alike, ratio to the recorded speed); the right elbow and hand masked
+// for a random 30% of frames (ratio to unmasked); and whether the phase estimate stays
+// monotone within its spread and reaches the end.
 //
 //   compare_mappers [--data ../shared/data] [--synthetic-only] [--phase-only] [--threads 2]
 #include <duet/duet.hpp>
@@ -213,32 +214,69 @@ void run_fold(Fold& fold, const std::vector<duet::HhiRecording>& catalogue) {
 
 using PhaseModel = duet::InteractionModel<duet::Identity, duet::PhaseMapper, duet::LinearExpander>;
 
+constexpr std::array<const char*, 4> interactions = {"waving", "shaking", "rocket", "parachute"};
+constexpr std::array<duet::HhiDirection, 2> directions = {duet::HhiDirection::User1ToUser2,
+                                                          duet::HhiDirection::User2ToUser1};
+
 struct PhaseSetting {
   double variance_floor, emission_scale;
-  Index iterations;  // DBA rounds (0: the medoid's timing)
+  double resolution;  // template frames per medoid frame; max_skip is 4 × resolution
 };
 constexpr std::array<PhaseSetting, 18> phase_grid = {
-    {{1.0, 0.05, 0}, {1.0, 0.1, 0}, {1.0, 0.3, 0}, {3.0, 0.05, 0}, {3.0, 0.1, 0},
-     {3.0, 0.3, 0}, {10.0, 0.1, 0}, {10.0, 0.3, 0}, {10.0, 1.0, 0}, {1.0, 0.05, 10},
-     {1.0, 0.1, 10}, {1.0, 0.3, 10}, {3.0, 0.05, 10}, {3.0, 0.1, 10}, {3.0, 0.3, 10},
-     {10.0, 0.1, 10}, {10.0, 0.3, 10}, {10.0, 1.0, 10}}};
+    {{1.0, 0.05, 0.5}, {1.0, 0.1, 0.5}, {1.0, 0.3, 0.5}, {3.0, 0.05, 0.5}, {3.0, 0.1, 0.5},
+     {3.0, 0.3, 0.5}, {10.0, 0.1, 0.5}, {10.0, 0.3, 0.5}, {10.0, 1.0, 0.5}, {1.0, 0.05, 1.0},
+     {1.0, 0.1, 1.0}, {1.0, 0.3, 1.0}, {3.0, 0.05, 1.0}, {3.0, 0.1, 1.0}, {3.0, 0.3, 1.0},
+     {10.0, 0.1, 1.0}, {10.0, 0.3, 1.0}, {10.0, 1.0, 1.0}}};
 constexpr std::array<double, 4> nearest_weights = {0.0, 0.15, 0.3, 0.5};
 constexpr std::array<double, 4> start_taus = {10.0, 30.0, 100.0, 300.0};
 constexpr std::array<double, 4> speeds = {0.3, 0.5, 2.0, 2.5};
 
+// Every recording of one interaction in one direction, in the body frame, with its pair.
 struct Paired {
   int pair = 0;
   duet::Demonstration demo;
 };
+using PhaseData = std::array<std::array<std::vector<Paired>, directions.size()>, interactions.size()>;
 
-PhaseModel learn_phase(const std::vector<duet::Demonstration>& train, PhaseSetting setting) {
-  PhaseModel model{duet::Identity{},
-                   duet::PhaseMapper{{.templates = {.iterations = setting.iterations},
-                                      .variance_floor = setting.variance_floor,
-                                      .emission_scale = setting.emission_scale}},
-                   duet::LinearExpander{}};
+PhaseData read_phase_data(const std::vector<duet::HhiRecording>& catalogue) {
+  PhaseData data;
+  for (std::size_t i = 0; i < interactions.size(); ++i)
+    for (std::size_t d = 0; d < directions.size(); ++d)
+      for (const duet::HhiRecording& r : catalogue)
+        if (r.interaction == interactions[i])
+          data[i][d].push_back({r.pair, duet::to_body_frame(duet::read_hhi(
+                                            r, directions[d],
+                                            {.truncated = duet::HhiTruncated::Drop}))});
+  return data;
+}
+
+// The demonstrations of `all` whose pair is (or, with `keep` false, is not) one of `pairs`.
+std::vector<duet::Demonstration> select(const std::vector<Paired>& all,
+                                        std::initializer_list<int> pairs, bool keep) {
+  std::vector<duet::Demonstration> out;
+  for (const Paired& p : all)
+    if ((std::find(pairs.begin(), pairs.end(), p.pair) != pairs.end()) == keep)
+      out.push_back(p.demo);
+  return out;
+}
+
+PhaseModel learn_phase(const std::vector<duet::Demonstration>& train,
+                       const duet::PhaseMapper::Params& params) {
+  PhaseModel model{duet::Identity{}, duet::PhaseMapper{params}, duet::LinearExpander{}};
   model.learn(train);
   return model;
+}
+
+duet::PhaseMapper::Params with(PhaseSetting setting) {
+  return {.templates = {.resolution = setting.resolution},
+          .max_skip = std::lround(4.0 * setting.resolution),
+          .variance_floor = setting.variance_floor,
+          .emission_scale = setting.emission_scale};
+}
+
+// The library's defaults with the given nearest-neighbour blend weight.
+duet::PhaseMapper::Params blended(double nearest_weight) {
+  return {.nearest_weight = nearest_weight};
 }
 
 // One live replay: the outputs, and the phase estimate frame by frame.
@@ -269,55 +307,58 @@ double score(const Matrix& predicted, const duet::Demonstration& d) {
   return duet::mean_joint_distance(predicted, d.responder.frames, scored_from);
 }
 
-// The HMM's answer blended with the nearest training pose's responder: (1 − β)·hmm + β·nearest.
-Matrix blend_nearest(const Matrix& hmm, const duet::NearestPoseResponse& nearest,
-                     const duet::Demonstration& d, double beta) {
-  if (beta == 0.0) return hmm;
-  return (1.0 - beta) * hmm + beta * nearest.respond(d.user.frames);
-}
-
+// What the inner folds chose for one held-out pair.
 struct Choice {
-  PhaseSetting setting{};
-  double beta = 0.0;  // the nearest pose's weight
-  double tau = 0.0;   // the start pose's time constant, frames
+  PhaseSetting setting{};  // the grid's best
+  double beta = 0.0;  // the nearest-neighbour blend's weight, with the defaults
+  double tau = 0.0;   // the start pose's time constant, frames, with the defaults
 };
 
-// The setting, nearest-pose weight and start-pose τ with the smallest error over inner folds:
-// each training pair held out in turn, learned from the other training pairs.
-Choice choose_by_inner_folds(const std::vector<Paired>& train) {
-  std::vector<int> pairs;
-  for (const Paired& p : train)
-    if (std::find(pairs.begin(), pairs.end(), p.pair) == pairs.end()) pairs.push_back(p.pair);
-  std::array<std::array<double, nearest_weights.size()>, phase_grid.size()> error{};
-  std::array<std::array<double, start_taus.size()>, phase_grid.size()> start_error{};
-  for (int held : pairs) {
-    std::vector<duet::Demonstration> inner_train, inner_test;
-    for (const Paired& p : train) (p.pair == held ? inner_test : inner_train).push_back(p.demo);
-    duet::NearestPoseResponse nearest;
-    nearest.fit(inner_train);
+// The inner folds for held-out pair `held`: in every interaction and both directions, each
+// other pair held out in turn and answered by a model learned from the remaining pairs (never
+// `held`, whose people are the test's everywhere). Each choice minimises the error summed over
+// all these inner folds (one interaction's 3 or 4 alone choose noisily): the grid's setting,
+// and, for the library's defaults, the blend weight and the start pose's τ.
+Choice choose_by_inner_folds(const PhaseData& data, int held) {
+  struct Inner {
+    std::vector<duet::Demonstration> train, test;
+  };
+  std::vector<Inner> inner;
+  for (std::size_t i = 0; i < interactions.size(); ++i)
+    for (std::size_t d = 0; d < directions.size(); ++d) {
+      std::vector<int> pairs;
+      for (const Paired& p : data[i][d])
+        if (p.pair != held && std::find(pairs.begin(), pairs.end(), p.pair) == pairs.end())
+          pairs.push_back(p.pair);
+      for (int q : pairs)
+        inner.push_back({select(data[i][d], {held, q}, false), select(data[i][d], {q}, true)});
+    }
+  std::array<double, phase_grid.size()> error{};
+  std::array<double, nearest_weights.size()> blend{};
+  std::array<double, start_taus.size()> start{};
+  for (const Inner& f : inner) {
     for (std::size_t g = 0; g < phase_grid.size(); ++g) {
-      const PhaseModel model = learn_phase(inner_train, phase_grid[g]);
-      for (const duet::Demonstration& d : inner_test) {
-        const Matrix hmm = replay(model, d).frames;
-        for (std::size_t b = 0; b < nearest_weights.size(); ++b)
-          error[g][b] += score(blend_nearest(hmm, nearest, d, nearest_weights[b]), d);
-        for (std::size_t k = 0; k < start_taus.size(); ++k)
-          start_error[g][k] +=
-              score(replay(model, d, {.start_frames = start_taus[k]}, true).frames, d);
+      const PhaseModel model = learn_phase(f.train, with(phase_grid[g]));
+      for (const duet::Demonstration& t : f.test) error[g] += score(replay(model, t).frames, t);
+    }
+    for (std::size_t b = 0; b < nearest_weights.size(); ++b) {
+      const PhaseModel model = learn_phase(f.train, blended(nearest_weights[b]));
+      for (const duet::Demonstration& t : f.test) {
+        blend[b] += score(replay(model, t).frames, t);
+        if (b == 0)
+          for (std::size_t k = 0; k < start_taus.size(); ++k)
+            start[k] += score(replay(model, t, {.start_frames = start_taus[k]}, true).frames, t);
       }
     }
   }
-  std::size_t best_g = 0, best_b = 0;
-  for (std::size_t g = 0; g < phase_grid.size(); ++g)
-    for (std::size_t b = 0; b < nearest_weights.size(); ++b)
-      if (error[g][b] < error[best_g][best_b]) {
-        best_g = g;
-        best_b = b;
-      }
-  std::size_t best_tau = 0;
-  for (std::size_t k = 1; k < start_taus.size(); ++k)
-    if (start_error[best_g][k] < start_error[best_g][best_tau]) best_tau = k;
-  return {phase_grid[best_g], nearest_weights[best_b], start_taus[best_tau]};
+  const auto best = [](const auto& e) {
+    return static_cast<std::size_t>(std::min_element(e.begin(), e.end()) - e.begin());
+  };
+  Choice choice;
+  choice.setting = phase_grid[best(error)];
+  choice.beta = nearest_weights[best(blend)];
+  choice.tau = start_taus[best(start)];
+  return choice;
 }
 
 // Frames at speed × the recorded rate, linearly interpolated.
@@ -341,6 +382,7 @@ enum PhaseColumn {
   PNearest,
   PDtw,
   PHmm,
+  PHmmInner,
   PHmmNearest,
   PStartOffset,
   PStartFade,
@@ -348,8 +390,7 @@ enum PhaseColumn {
   PhaseColumns
 };
 constexpr std::array<const char*, PhaseColumns> phase_names = {
-    "mean pose", "nearest", "DTW (offline)", "template HMM", "HMM+nearest", "+start offset",
-    "+start fade", "phase floor"};
+    "mean pose", "nearest", "DTW (offline)", "template HMM", "HMM inner grid", "HMM+nearest", "+start offset", "+start fade", "phase floor"};
 
 struct PhaseFold {
   std::string interaction;
@@ -362,65 +403,63 @@ struct PhaseFold {
   int recordings = 0, monotone = 0, reaches_end = 0;
 };
 
-void run_phase_fold(PhaseFold& fold, const std::vector<duet::HhiRecording>& catalogue) {
-  std::vector<Paired> train_paired;
-  std::vector<duet::Demonstration> train, test;
-  for (const duet::HhiRecording& r : catalogue) {
-    if (r.interaction != fold.interaction) continue;
-    duet::Demonstration d = duet::to_body_frame(
-        duet::read_hhi(r, fold.direction, {.truncated = duet::HhiTruncated::Drop}));
-    if (r.pair == fold.held_out_pair) {
-      test.push_back(std::move(d));
-    } else {
-      train.push_back(d);
-      train_paired.push_back({r.pair, std::move(d)});
-    }
-  }
-  fold.choice = choose_by_inner_folds(train_paired);
-  const PhaseModel model = learn_phase(train, fold.choice.setting);
+void run_phase_fold(PhaseFold& fold, const PhaseData& data, const Choice& choice) {
+  const auto i = static_cast<std::size_t>(
+      std::find(interactions.begin(), interactions.end(), fold.interaction) -
+      interactions.begin());
+  const auto d = static_cast<std::size_t>(
+      std::find(directions.begin(), directions.end(), fold.direction) - directions.begin());
+  const std::vector<duet::Demonstration> train =
+      select(data[i][d], {fold.held_out_pair}, false);
+  const std::vector<duet::Demonstration> test = select(data[i][d], {fold.held_out_pair}, true);
+  fold.choice = choice;
+  const PhaseModel model = learn_phase(train, {});
+  const PhaseModel tuned = learn_phase(train, with(choice.setting));
+  const PhaseModel mixed = learn_phase(train, blended(choice.beta));
   const duet::Template& tmpl = model.mapper().learned_template();
   const duet::Vector mean = duet::mean_responder_pose(train);
   duet::NearestPoseResponse nearest;
   nearest.fit(train);
-  const duet::SessionParams offset{.start_frames = fold.choice.tau};
+  const duet::SessionParams offset{.start_frames = choice.tau};
   const duet::SessionParams fade{.start_blend = duet::StartBlend::Fade,
-                                 .start_frames = fold.choice.tau};
+                                 .start_frames = choice.tau};
   duet::Rng rng(static_cast<std::uint64_t>(1000 + fold.held_out_pair));
   std::array<double, speeds.size()> speed_error{};
   double masked = 0.0;
-  for (const duet::Demonstration& d : test) {
-    const Index n = d.user.size();
-    fold.error[PMeanPose] += score(mean.replicate(1, n), d);
-    fold.error[PNearest] += score(nearest.respond(d.user.frames), d);
-    Matrix aligned(d.responder.dimension(), n);
-    for (const auto& [s, t] : duet::dtw(tmpl.user_mean(), d.user.frames).path)
-      aligned.col(t) = tmpl.responder_mean().col(s);
-    fold.error[PDtw] += score(aligned, d);
-    for (const auto& [s, t] : duet::dtw(tmpl.responder_mean(), d.responder.frames).path)
-      aligned.col(t) = tmpl.responder_mean().col(s);
-    fold.error[PFloor] += score(aligned, d);
-    const Replay hmm = replay(model, d);
-    fold.error[PHmm] += score(hmm.frames, d);
-    fold.error[PHmmNearest] += score(blend_nearest(hmm.frames, nearest, d, fold.choice.beta), d);
-    fold.error[PStartOffset] += score(replay(model, d, offset, true).frames, d);
-    fold.error[PStartFade] += score(replay(model, d, fade, true).frames, d);
+  for (const duet::Demonstration& t : test) {
+    const Index n = t.user.size();
+    fold.error[PMeanPose] += score(mean.replicate(1, n), t);
+    fold.error[PNearest] += score(nearest.respond(t.user.frames), t);
+    Matrix aligned(t.responder.dimension(), n);
+    for (const auto& [s, f] : duet::dtw(tmpl.user_mean(), t.user.frames).path)
+      aligned.col(f) = tmpl.responder_mean().col(s);
+    fold.error[PDtw] += score(aligned, t);
+    for (const auto& [s, f] : duet::dtw(tmpl.responder_mean(), t.responder.frames).path)
+      aligned.col(f) = tmpl.responder_mean().col(s);
+    fold.error[PFloor] += score(aligned, t);
+    const Replay hmm = replay(model, t);
+    fold.error[PHmm] += score(hmm.frames, t);
+    fold.error[PHmmInner] += score(replay(tuned, t).frames, t);
+    fold.error[PHmmNearest] += score(replay(mixed, t).frames, t);
+    fold.error[PStartOffset] += score(replay(model, t, offset, true).frames, t);
+    fold.error[PStartFade] += score(replay(model, t, fade, true).frames, t);
     // Monotone within the spread: no step back by more than both frames' spreads together.
     bool monotone = true;
-    for (std::size_t t = 1; t < hmm.phase.size(); ++t)
-      monotone = monotone && hmm.phase[t] >= hmm.phase[t - 1] - hmm.spread[t] - hmm.spread[t - 1];
+    for (std::size_t f = 1; f < hmm.phase.size(); ++f)
+      monotone = monotone && hmm.phase[f] >= hmm.phase[f - 1] - hmm.spread[f] - hmm.spread[f - 1];
     ++fold.recordings;
     fold.monotone += monotone ? 1 : 0;
     fold.reaches_end += hmm.phase.back() + hmm.spread.back() >= 0.95 ? 1 : 0;
     for (std::size_t k = 0; k < speeds.size(); ++k) {
-      const duet::Demonstration fast{resampled(d.user, speeds[k]),
-                                     resampled(d.responder, speeds[k])};
+      const duet::Demonstration fast{resampled(t.user, speeds[k]),
+                                     resampled(t.responder, speeds[k])};
       speed_error[k] += score(replay(model, fast).frames, fast);
     }
-    Matrix observed = Matrix::Ones(d.user.dimension(), n);
-    for (Index t = 0; t < n; ++t)
+    Matrix observed = Matrix::Ones(t.user.dimension(), n);
+    for (Index f = 0; f < n; ++f)
       if (duet::uniform01(rng) < 0.3)
-        for (Index joint : {4, 6}) observed.block(3 * joint, t, 3, 1).setZero();
-    masked += score(replay(model, d, {}, false, &observed).frames, d);
+        for (Index joint : {4, 6}) observed.block(3 * joint, f, 3, 1).setZero();
+    masked += score(replay(model, t, {}, false, &observed).frames, t);
   }
   for (double& e : fold.error) e /= static_cast<double>(test.size());
   for (std::size_t k = 0; k < speeds.size(); ++k)
@@ -428,9 +467,39 @@ void run_phase_fold(PhaseFold& fold, const std::vector<duet::HhiRecording>& cata
   fold.masked_ratio = masked / static_cast<double>(test.size()) / fold.error[PHmm];
 }
 
+std::string describe(const PhaseSetting& s) {
+  char text[96];
+  std::snprintf(text, sizeof text, "floor %g scale %g resolution %g", s.variance_floor,
+                s.emission_scale, s.resolution);
+  return text;
+}
+
 void phase_tables(const std::filesystem::path& folder, Index threads) {
-  const std::vector<PhaseFold> folds =
-      run_folds<PhaseFold>(duet::hhi_catalogue(folder), threads, run_phase_fold);
+  const std::vector<duet::HhiRecording> catalogue = duet::hhi_catalogue(folder);
+  const PhaseData data = read_phase_data(catalogue);
+  // The inner folds depend only on the held-out pair: choose once for each.
+  std::vector<int> pairs;
+  for (const duet::HhiRecording& r : catalogue)
+    if (std::find(pairs.begin(), pairs.end(), r.pair) == pairs.end()) pairs.push_back(r.pair);
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<Choice> choices(pairs.size());
+  duet::detail::parallel_for(
+      static_cast<Index>(choices.size()),
+      duet::detail::worker_count(threads, static_cast<Index>(choices.size())),
+      [&](Index begin, Index end, Index) {
+        for (Index c = begin; c < end; ++c) {
+          choices[static_cast<std::size_t>(c)] =
+              choose_by_inner_folds(data, pairs[static_cast<std::size_t>(c)]);
+        }
+      });
+  const auto choice_for = [&](const PhaseFold& f) -> const Choice& {
+    return choices[static_cast<std::size_t>(
+        std::find(pairs.begin(), pairs.end(), f.held_out_pair) - pairs.begin())];
+  };
+  const std::vector<PhaseFold> folds = run_folds<PhaseFold>(
+      catalogue, threads, [&](PhaseFold& f, const std::vector<duet::HhiRecording>&) {
+        run_phase_fold(f, data, choice_for(f));
+      });
   std::printf("\nHHI, phase-aware (PhaseMapper on body-frame joints), same folds: responder's "
               "mean per-joint error in mm (ratio to the mean pose)\n");
   std::printf("%-10s %5s", "", "folds");
@@ -453,7 +522,7 @@ void phase_tables(const std::filesystem::path& folder, Index threads) {
       std::printf(" %6.1f (%5.3f×)", sum[c] / count, sum[c] / sum[PMeanPose]);
     std::printf("\n");
   };
-  for (const char* interaction : {"waving", "shaking", "rocket", "parachute"})
+  for (const char* interaction : interactions)
     row(interaction, [&](const PhaseFold& f) { return f.interaction == interaction; });
   row("overall", [](const PhaseFold&) { return true; });
   std::printf("%-10s %5s", "beats mean", "");
@@ -476,23 +545,20 @@ void phase_tables(const std::filesystem::path& folder, Index threads) {
                   sum / static_cast<double>(folds.size()), worst);
   }
   int recordings = 0, monotone = 0, reaches = 0;
-  std::map<std::string, int> chosen;
   for (const PhaseFold& f : folds) {
     recordings += f.recordings;
     monotone += f.monotone;
     reaches += f.reaches_end;
-    char key[128];
-    std::snprintf(key, sizeof key, "floor %g scale %g rounds %d nearest %g tau %g",
-                  f.choice.setting.variance_floor, f.choice.setting.emission_scale,
-                  static_cast<int>(f.choice.setting.iterations), f.choice.beta, f.choice.tau);
-    ++chosen[key];
   }
   std::printf("phase estimate: monotone within its spread on %d of %d held-out recordings, "
               "reaches the end (mean + spread >= 0.95) on %d\n",
               monotone, recordings, reaches);
-  std::printf("settings chosen by the inner folds:");
-  for (const auto& [key, count] : chosen) std::printf("  %s (%d)", key.c_str(), count);
-  std::printf("\nnumpy on the same protocol (issue 7): mean pose 148.4, nearest 144.4, DTW to "
+  std::printf("chosen by the inner folds (held-out pair: the grid's setting; for the "
+              "defaults, the blend weight and the start τ):\n");
+  for (std::size_t c = 0; c < choices.size(); ++c)
+    std::printf("  pair %d: %s; nearest %g, tau %g\n", pairs[c],
+                describe(choices[c].setting).c_str(), choices[c].beta, choices[c].tau);
+  std::printf("numpy on the same protocol (issue 7): mean pose 148.4, nearest 144.4, DTW to "
               "the template 136.4, template HMM 135.4 (32 of 36), HMM + nearest 132.5 (27 of "
               "36), perfect-phase floor 120.2, with the start pose 118.3\n");
 }
