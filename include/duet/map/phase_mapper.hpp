@@ -60,8 +60,9 @@ namespace duet {
 /// the neighbours sought only among the frames of the states holding at least 10⁻³ of the
 /// posterior's peak: frame-level nearest neighbours, gated by the phase. Under a mask the
 /// distance counts the observed channels only; with nothing observed the blend is skipped.
-/// State::response_spread stays the template's. On the HHI recordings w = 0.3 lowers the
-/// error on people the model has not seen (see @ref page_phase); the default 0 keeps the
+/// State::response_spread stays the template's. On the HHI recordings a fixed w = 0.3 lowers
+/// the error on people the model has not seen, but an inner leave-one-pair-out loop over the
+/// training pairs does not find that weight (see @ref page_phase); the default 0 keeps the
 /// template HMM alone, and the fastest step.
 ///
 /// @par Complexity
@@ -342,8 +343,9 @@ class PhaseMapper {
       if (post(j) < support) continue;
       const auto state = static_cast<std::size_t>(first + j);
       for (Index f = nearest_begin_[state]; f < nearest_begin_[state + 1]; ++f) {
-        const double d = every ? (nearest_user_.col(f) - x).squaredNorm()
-                               : (s.weight.array() * (nearest_user_.col(f) - x).array().square()).sum();
+        const auto difference = (nearest_user_.col(f) - x).array();
+        const double d = every ? difference.square().sum()
+                               : (s.weight.array() * difference.square()).sum();
         count = detail::insert_nearest(f, d, k, count, s.nearest_index.data(),
                                        s.nearest_distance.data());
       }

@@ -83,10 +83,10 @@ struct DtwAlignment {
 /// @brief One template of an interaction: the user's and the responder's frames averaged over
 /// several demonstrations after aligning them in time.
 ///
-/// fit() averages the user sequences by DTW barycenter averaging (Petitjean et al. 2011):
-/// it starts from the medoid sequence (the one with the smallest total DTW cost to the
-/// others), resampled by linear interpolation to Params::resolution times its length
-/// (at least one frame), then repeatedly aligns every sequence to the current average with duet::dtw and
+/// fit() averages the user sequences by DTW barycenter averaging (Petitjean et al. 2011): it
+/// starts from the medoid sequence (the one with the smallest total DTW cost to the others),
+/// resampled by linear interpolation to Params::resolution times its length (at least one
+/// frame), then repeatedly aligns every sequence to the current average with duet::dtw and
 /// replaces each template frame by the mean of the frames aligned to it, until the total cost
 /// stops falling (by less than Params::tolerance, relatively) or after Params::iterations
 /// further rounds. The template is then the mean of the frames aligned to each frame of that
@@ -96,9 +96,9 @@ struct DtwAlignment {
 /// averaging squeezes the takes' pauses and the phase can stall (see @ref page_phase). A
 /// coarser template (the default resolution 0.5: each template frame stands for about two
 /// demonstration frames) averages more frames into each and, on the HHI recordings, answers
-/// people it has not seen better than one at the medoid's full rate. The responder side is carried
-/// along the user side's alignment: template frame s of the responder is the mean of the
-/// responder frames at the user frames aligned to s. Each template frame also keeps the
+/// people it has not seen better than one at the medoid's full rate. The responder side is
+/// carried along the user side's alignment: template frame s of the responder is the mean of
+/// the responder frames at the user frames aligned to s. Each template frame also keeps the
 /// variance of those frames, per channel, for both people.
 ///
 /// Each demonstration's frames are also assigned one template frame each (state_paths()): the
