@@ -8,9 +8,13 @@
 // state kept). The mapper is fitted on 5 seeded synthetic takes of 300 frames (smooth
 // curves of a time-warped phase, plus noise); the held-out take (another seed) is stepped
 // frame by frame, cycling through it with a reset at its end. Counter `states` is the mean
-// number of states in the beam per step.
+// number of states in the beam per step. The user-offset estimate is on, as by default
+// (Params::user_offset_prior 100).
 //
-// BM_PhaseMapper_Blend/<p>: the same with the nearest-neighbour blend on
+// BM_PhaseMapper_Plain/<p>: the same without the user-offset estimate (user_offset_prior ∞:
+// the plain template HMM, the filter numpy's peer runs).
+//
+// BM_PhaseMapper_Blend/<p>: the same as Step with the nearest-neighbour blend on
 // (Params::nearest_weight 0.3, nearest_count 20; 1,500 training frames, about 5 per state).
 //
 //   build/bench/benchmarks/duet_benchmarks --benchmark_filter=BM_PhaseMapper
@@ -30,6 +34,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -74,9 +79,11 @@ Take take(duet::Index p, duet::Index frames, std::uint64_t seed) {
   return out;
 }
 
-// The mapper for p user features, the given beam and blend weight, fitted on takes with seeds
-// 1..5.
-duet::PhaseMapper fitted(duet::Index p, double beam, double nearest_weight = 0.0) {
+// The mapper for p user features, the given beam, blend weight and user-offset prior (the
+// default's unless given), fitted on takes with seeds 1..5.
+duet::PhaseMapper fitted(duet::Index p, double beam, double nearest_weight = 0.0,
+                         double user_offset_prior =
+                             duet::PhaseMapper::Params{}.user_offset_prior) {
   std::vector<duet::Matrix> users, responders;
   for (duet::Index k = 0; k < training_takes; ++k) {
     Take demo = take(p, template_frames, static_cast<std::uint64_t>(k + 1));
@@ -88,6 +95,7 @@ duet::PhaseMapper fitted(duet::Index p, double beam, double nearest_weight = 0.0
   params.max_skip = 4;
   params.beam = beam;
   params.nearest_weight = nearest_weight;
+  params.user_offset_prior = user_offset_prior;
   duet::PhaseMapper mapper(params);
   mapper.fit(users, responders);
   if (mapper.states() != template_frames) {
@@ -135,6 +143,12 @@ void BM_PhaseMapper_Step(benchmark::State& state) {
   state.SetLabel(label);
 }
 BENCHMARK(BM_PhaseMapper_Step)->ArgsProduct({{24, 6}, {10, 0}});
+
+void BM_PhaseMapper_Plain(benchmark::State& state) {
+  const duet::Index p = state.range(0);
+  step_through(state, fitted(p, 1e-10, 0.0, std::numeric_limits<double>::infinity()), p);
+}
+BENCHMARK(BM_PhaseMapper_Plain)->Arg(24)->Arg(6);
 
 void BM_PhaseMapper_Blend(benchmark::State& state) {
   const duet::Index p = state.range(0);

@@ -25,10 +25,11 @@
 // with the library's defaults, and with choices made by an inner leave-one-pair-out loop that
 // never sees the held-out pair (every other pair of every interaction and direction held out
 // in turn, learned from the remaining pairs): its setting from an 18-point grid (variance
-// floor × emission scale × template resolution), the weight of its nearest-neighbour blend,
-// and τ for the responder's start pose given to Session::reset (both duet::StartBlend rules).
-// Then, with the defaults: the held-out pair replayed at 0.3×, 0.5×, 2× and 2.5× speed (user
-// and responder resampled alike, ratio to the recorded speed); the right elbow and hand masked
+// floor × emission scale × template resolution), the prior of its user-offset estimate, the
+// weight of its nearest-neighbour blend, and τ for the responder's start pose given to
+// Session::reset (both duet::StartBlend rules). Then, with the defaults: the held-out pair
+// replayed at 0.3×, 0.5×, 2× and 2.5× speed (user and responder retimed alike by
+// duet::retime, ratio to the recorded speed); the right elbow and hand masked
 // for a random 30% of frames (ratio to unmasked); and whether the phase estimate stays
 // monotone within its spread and reaches the end.
 //
@@ -229,6 +230,8 @@ constexpr std::array<PhaseSetting, 18> phase_grid = {
      {10.0, 0.1, 1.0}, {10.0, 0.3, 1.0}, {10.0, 1.0, 1.0}}};
 constexpr std::array<double, 4> nearest_weights = {0.0, 0.15, 0.3, 0.5};
 constexpr std::array<double, 4> start_taus = {10.0, 30.0, 100.0, 300.0};
+constexpr std::array<double, 4> offset_priors = {std::numeric_limits<double>::infinity(), 100.0,
+                                                 300.0, 1000.0};
 constexpr std::array<double, 4> speeds = {0.3, 0.5, 2.0, 2.5};
 
 // Every recording of one interaction in one direction, in the body frame, with its pair.
@@ -279,6 +282,11 @@ duet::PhaseMapper::Params blended(double nearest_weight) {
   return {.nearest_weight = nearest_weight};
 }
 
+// The library's defaults with the given user-offset prior.
+duet::PhaseMapper::Params adapting(double user_offset_prior) {
+  return {.user_offset_prior = user_offset_prior};
+}
+
 // One live replay: the outputs, and the phase estimate frame by frame.
 struct Replay {
   Matrix frames;
@@ -312,6 +320,7 @@ struct Choice {
   PhaseSetting setting{};  // the grid's best
   double beta = 0.0;  // the nearest-neighbour blend's weight, with the defaults
   double tau = 0.0;   // the start pose's time constant, frames, with the defaults
+  double user_offset_prior = 0.0;  // the user offset's prior, frames, with the defaults
 };
 
 // The inner folds for held-out pair `held`: in every interaction and both directions, each
@@ -336,7 +345,12 @@ Choice choose_by_inner_folds(const PhaseData& data, int held) {
   std::array<double, phase_grid.size()> error{};
   std::array<double, nearest_weights.size()> blend{};
   std::array<double, start_taus.size()> start{};
+  std::array<double, offset_priors.size()> offset{};
   for (const Inner& f : inner) {
+    for (std::size_t o = 0; o < offset_priors.size(); ++o) {
+      const PhaseModel model = learn_phase(f.train, adapting(offset_priors[o]));
+      for (const duet::Demonstration& t : f.test) offset[o] += score(replay(model, t).frames, t);
+    }
     for (std::size_t g = 0; g < phase_grid.size(); ++g) {
       const PhaseModel model = learn_phase(f.train, with(phase_grid[g]));
       for (const duet::Demonstration& t : f.test) error[g] += score(replay(model, t).frames, t);
@@ -358,23 +372,8 @@ Choice choose_by_inner_folds(const PhaseData& data, int held) {
   choice.setting = phase_grid[best(error)];
   choice.beta = nearest_weights[best(blend)];
   choice.tau = start_taus[best(start)];
+  choice.user_offset_prior = offset_priors[best(offset)];
   return choice;
-}
-
-// Frames at speed × the recorded rate, linearly interpolated.
-duet::Recording resampled(const duet::Recording& r, double speed) {
-  const Index n = r.size();
-  const Index m = std::max<Index>(
-      2, static_cast<Index>(std::floor(static_cast<double>(n - 1) / speed)) + 1);
-  duet::Recording out = r;
-  out.frames.resize(r.dimension(), m);
-  for (Index t = 0; t < m; ++t) {
-    const double at = std::min(static_cast<double>(t) * speed, static_cast<double>(n - 1));
-    const Index i = std::min(static_cast<Index>(at), n - 2);
-    const double f = at - static_cast<double>(i);
-    out.frames.col(t) = (1.0 - f) * r.frames.col(i) + f * r.frames.col(i + 1);
-  }
-  return out;
 }
 
 enum PhaseColumn {
@@ -383,6 +382,7 @@ enum PhaseColumn {
   PDtw,
   PHmm,
   PHmmInner,
+  PHmmOffset,
   PHmmNearest,
   PStartOffset,
   PStartFade,
@@ -390,7 +390,8 @@ enum PhaseColumn {
   PhaseColumns
 };
 constexpr std::array<const char*, PhaseColumns> phase_names = {
-    "mean pose", "nearest", "DTW (offline)", "template HMM", "HMM inner grid", "HMM+nearest", "+start offset", "+start fade", "phase floor"};
+    "mean pose",        "nearest",     "DTW (offline)", "template HMM", "HMM inner grid",
+    "HMM inner offset", "HMM+nearest", "+start offset", "+start fade",  "phase floor"};
 
 struct PhaseFold {
   std::string interaction;
@@ -416,6 +417,7 @@ void run_phase_fold(PhaseFold& fold, const PhaseData& data, const Choice& choice
   const PhaseModel model = learn_phase(train, {});
   const PhaseModel tuned = learn_phase(train, with(choice.setting));
   const PhaseModel mixed = learn_phase(train, blended(choice.beta));
+  const PhaseModel adapted = learn_phase(train, adapting(choice.user_offset_prior));
   const duet::Template& tmpl = model.mapper().learned_template();
   const duet::Vector mean = duet::mean_responder_pose(train);
   duet::NearestPoseResponse nearest;
@@ -440,6 +442,7 @@ void run_phase_fold(PhaseFold& fold, const PhaseData& data, const Choice& choice
     const Replay hmm = replay(model, t);
     fold.error[PHmm] += score(hmm.frames, t);
     fold.error[PHmmInner] += score(replay(tuned, t).frames, t);
+    fold.error[PHmmOffset] += score(replay(adapted, t).frames, t);
     fold.error[PHmmNearest] += score(replay(mixed, t).frames, t);
     fold.error[PStartOffset] += score(replay(model, t, offset, true).frames, t);
     fold.error[PStartFade] += score(replay(model, t, fade, true).frames, t);
@@ -451,8 +454,8 @@ void run_phase_fold(PhaseFold& fold, const PhaseData& data, const Choice& choice
     fold.monotone += monotone ? 1 : 0;
     fold.reaches_end += hmm.phase.back() + hmm.spread.back() >= 0.95 ? 1 : 0;
     for (std::size_t k = 0; k < speeds.size(); ++k) {
-      const duet::Demonstration fast{resampled(t.user, speeds[k]),
-                                     resampled(t.responder, speeds[k])};
+      const duet::Demonstration fast{duet::retime(t.user, speeds[k]),
+                                     duet::retime(t.responder, speeds[k])};
       speed_error[k] += score(replay(model, fast).frames, fast);
     }
     Matrix observed = Matrix::Ones(t.user.dimension(), n);
@@ -554,10 +557,11 @@ void phase_tables(const std::filesystem::path& folder, Index threads) {
               "reaches the end (mean + spread >= 0.95) on %d\n",
               monotone, recordings, reaches);
   std::printf("chosen by the inner folds (held-out pair: the grid's setting; for the "
-              "defaults, the blend weight and the start τ):\n");
+              "defaults, the user-offset prior, the blend weight and the start τ):\n");
   for (std::size_t c = 0; c < choices.size(); ++c)
-    std::printf("  pair %d: %s; nearest %g, tau %g\n", pairs[c],
-                describe(choices[c].setting).c_str(), choices[c].beta, choices[c].tau);
+    std::printf("  pair %d: %s; offset prior %g, nearest %g, tau %g\n", pairs[c],
+                describe(choices[c].setting).c_str(), choices[c].user_offset_prior,
+                choices[c].beta, choices[c].tau);
   std::printf("numpy on the same protocol (issue 7): mean pose 148.4, nearest 144.4, DTW to "
               "the template 136.4, template HMM 135.4 (32 of 36), HMM + nearest 132.5 (27 of "
               "36), perfect-phase floor 120.2, with the start pose 118.3\n");

@@ -53,6 +53,21 @@ namespace duet {
 /// Partial observation: step(state, x, observed, y) uses only the channels with a nonzero
 /// entry in `observed`; with nothing observed the phase moves by the transitions alone.
 ///
+/// The user's offset: a person the model has not seen holds every pose a little differently
+/// (longer arms, another stance), which pulls the filter toward whichever template frames sit
+/// nearest that difference. With a finite Params::user_offset_prior c each stream estimates
+/// the user's constant offset from the template, per channel, as the mean of the residuals
+/// x − Σₛ P(s)·μ(s) (the observed frame less the posterior-mean template frame) shrunk toward
+/// 0 by c frames of prior: after n observed frames of a channel, b = (Σ residuals)/(n + c).
+/// Each step weighs its emissions (and seeks its nearest neighbours) with x − b, then adds its
+/// residual to b; unobserved channels neither use nor update theirs. State::user_offset holds
+/// b; a reset clears it. c = ∞ never adapts (b stays 0: the plain template HMM). The default
+/// of 100 frames lets b grow slowly, so the motion itself is not absorbed into it; on the HHI
+/// recordings it lowers the error on people the model has not seen, and compare_mappers'
+/// inner leave-one-pair-out folds choose it over ∞, 300 and 1000 for every held-out pair (see
+/// @ref page_phase). (This is the user's offset, not the responder's start-pose offset of
+/// duet::StartBlend::Offset.)
+///
 /// Nearest neighbours: with Params::nearest_weight w > 0, fit() also keeps every training
 /// frame (the user's features and the responder's frame) under the template state its
 /// demonstration was assigned to, and each step answers (1 − w)·(the posterior mean above) +
@@ -87,6 +102,8 @@ class PhaseMapper {
     /// the nearest training frames' share of the output, in [0, 1] (0: the template HMM alone)
     double nearest_weight = 0.0;
     Index nearest_count = 20;  ///< the training frames averaged by the blend, 1..10000
+    /// the prior weight, in frames, of a zero user offset, in [0, ∞] (∞: no adaptation)
+    double user_offset_prior = 100.0;
   };
 
   /// @brief The per-stream filter state.
@@ -108,6 +125,10 @@ class PhaseMapper {
     std::vector<Index> nearest_index;  ///< scratch: the nearest training frames (nearest_count)
     Vector nearest_distance;           ///< scratch: their squared distances (nearest_count)
     Vector nearest;                    ///< scratch: their mean responder frame (q)
+    Vector user_offset;        ///< the user's estimated offset from the template (p values)
+    Vector user_offset_count;  ///< the observed frames behind each channel's offset (p)
+    Vector shifted;            ///< scratch: the features less the offset (p values)
+    Vector expected;           ///< scratch: the posterior-mean template frame (p values)
   };
 
   PhaseMapper() = default;
@@ -155,6 +176,9 @@ class PhaseMapper {
     detail::require(params.nearest_count >= 1 && params.nearest_count <= 10000,
                     "PhaseMapper::PhaseMapper", "Params::nearest_count is ",
                     params.nearest_count, " (expected 1..10000)");
+    detail::require(params.user_offset_prior >= 0.0, "PhaseMapper::PhaseMapper",
+                    "Params::user_offset_prior is ", params.user_offset_prior,
+                    " (expected a value in [0, inf])");
   }
 
   /// @brief Learns the template and the transitions.
@@ -200,10 +224,15 @@ class PhaseMapper {
             -1,
             std::vector<Index>(static_cast<std::size_t>(params_.nearest_count), 0),
             Vector::Zero(params_.nearest_count),
-            Vector::Zero(output_dimension())};
+            Vector::Zero(output_dimension()),
+            Vector::Zero(input_dimension()),
+            Vector::Zero(input_dimension()),
+            Vector::Zero(input_dimension()),
+            Vector::Zero(input_dimension())};
     return s;
   }
-  /// @brief Starts a new interaction: the next step starts from the first state.
+  /// @brief Starts a new interaction: the next step starts from the first state, with no
+  /// user offset.
   /// @param s the state
   /// @rtsafe
   void reset(State& s) const noexcept {
@@ -215,6 +244,8 @@ class PhaseMapper {
     s.response_spread.setZero();
     s.first = 0;
     s.last = -1;
+    s.user_offset.setZero();
+    s.user_offset_count.setZero();
   }
 
   /// @brief One forward-filter step on a fully observed frame.
@@ -270,7 +301,8 @@ class PhaseMapper {
     ar(params_.templates.iterations, params_.templates.tolerance, params_.templates.resolution,
        params_.max_skip,
        params_.transition_floor, params_.variance_floor, params_.emission_scale, params_.beam,
-       params_.tempos, params_.tempo_switch, params_.nearest_weight, params_.nearest_count);
+       params_.tempos, params_.tempo_switch, params_.nearest_weight, params_.nearest_count,
+       detail::AnyDouble{params_.user_offset_prior});
     ar.validate([&] { PhaseMapper check(params_); });
     template_.serialize(ar);
     ar(moves_, nearest_user_, nearest_responder_, nearest_begin_);
@@ -407,13 +439,22 @@ class PhaseMapper {
     }
   }
 
-  void update(State& s, FrameIn x, FrameOut y) const noexcept {
-    const Index n = template_.length(), k = tempo_moves_.rows() - 1;
-    const Index tempos = tempo_moves_.cols();
-    if (n == 0) {  // not fitted
+  // One step on `features` (0 where unobserved; s.weight says which): the filter runs on the
+  // features less the user's offset, when it adapts.
+  void update(State& s, FrameIn features, FrameOut y) const noexcept {
+    if (template_.length() == 0) {  // not fitted
       y.setZero();
       return;
     }
+    if (!std::isfinite(params_.user_offset_prior)) return filter(s, features, features, y);
+    s.shifted = features - s.user_offset.cwiseProduct(s.weight);
+    filter(s, s.shifted, features, y);
+  }
+
+  // The forward-filter step on x; `features` (x before the offset) updates the offset.
+  void filter(State& s, FrameIn x, FrameIn features, FrameOut y) const noexcept {
+    const Index n = template_.length(), k = tempo_moves_.rows() - 1;
+    const Index tempos = tempo_moves_.cols();
     Index first = 0, last = std::min(k, n - 1);
     // Predict: the transitions from the last posterior (or from state 0 on the first frame),
     // per tempo.
@@ -545,6 +586,16 @@ class PhaseMapper {
     const double second = post.dot(phase_squared_.segment(first, width));
     s.phase = mean_phase;
     s.phase_spread = std::sqrt(std::max(second - mean_phase * mean_phase, 0.0));
+    if (std::isfinite(params_.user_offset_prior) && observed > 0.0) {
+      // The offset: the running mean of the residuals, shrunk by user_offset_prior frames of 0.
+      s.expected.noalias() = template_.user_mean().middleCols(first, width) * post;
+      for (Index c = 0; c < s.user_offset.size(); ++c) {
+        if (s.weight(c) == 0.0) continue;
+        s.user_offset_count(c) += 1.0;
+        s.user_offset(c) += (features(c) - s.expected(c) - s.user_offset(c)) /
+                            (s.user_offset_count(c) + params_.user_offset_prior);
+      }
+    }
     if (params_.nearest_weight > 0.0) blend_nearest(s, x, first, y);
   }
 

@@ -26,7 +26,7 @@ namespace duet {
 
 /// @brief The version of the model file format this library writes and reads.
 /// @ingroup io
-inline constexpr std::uint32_t model_format_version = 2;
+inline constexpr std::uint32_t model_format_version = 3;
 
 /// @brief Types duet::save and duet::load accept: every reducer, mapper and expander of the
 /// library, duet::Windowed of a serialisable mapper, the frame filters JointLimits,

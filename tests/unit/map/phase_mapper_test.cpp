@@ -81,6 +81,7 @@ struct Trace {
   Vector first, last;  // the beam's window, as doubles
   Matrix joint;        // State::joint, column-major (N·V values: state s at tempo v is s + N·v)
   Vector tempo;        // State::tempo
+  Matrix offset;       // State::user_offset
 };
 
 // Steps through `x` (masked where `mask` is given), from `state`.
@@ -89,7 +90,8 @@ Trace run(const PhaseMapper& m, PhaseMapper::State& state, const Matrix& x,
   const Index n = x.cols();
   const auto tempos = static_cast<Index>(m.params().tempos.size());
   Trace r{Matrix(m.output_dimension(), n), Matrix(m.states(), n), Matrix(m.output_dimension(), n),
-          Vector(n), Vector(n), Vector(n), Vector(n), Matrix(m.states() * tempos, n), Vector(n)};
+          Vector(n), Vector(n), Vector(n), Vector(n), Matrix(m.states() * tempos, n), Vector(n),
+          Matrix(m.input_dimension(), n)};
   Vector y(m.output_dimension());
   for (Index t = 0; t < n; ++t) {
     if (mask)
@@ -105,6 +107,7 @@ Trace run(const PhaseMapper& m, PhaseMapper::State& state, const Matrix& x,
     r.last(t) = static_cast<double>(state.last);
     r.joint.col(t) = state.joint.reshaped();
     r.tempo(t) = state.tempo;
+    r.offset.col(t) = state.user_offset;
   }
   return r;
 }
@@ -117,7 +120,8 @@ Trace run(const PhaseMapper& m, const Matrix& x, const std::optional<Matrix>& ma
   for (const auto& [x, y, what] : {std::tuple{&a.y, &b.y, "y"},
                                    std::tuple{&a.probability, &b.probability, "probability"},
                                    std::tuple{&a.response_spread, &b.response_spread, "spread"},
-                                   std::tuple{&a.joint, &b.joint, "joint"}})
+                                   std::tuple{&a.joint, &b.joint, "joint"},
+                                   std::tuple{&a.offset, &b.offset, "offset"}})
     if (auto r = same_bits(*x, *y); !r) return r << " in " << what;
   for (const auto& [x, y, what] : {std::tuple{&a.phase, &b.phase, "phase"},
                                    std::tuple{&a.spread, &b.spread, "phase_spread"},
@@ -133,14 +137,17 @@ Trace run(const PhaseMapper& m, const Matrix& x, const std::optional<Matrix>& ma
 // built from tempo_transitions() and tempo_switch as documented (first the tempo switch —
 // stay 1 − ε, each other tempo ε/(V − 1) — then the move at the new tempo, moves past the
 // end landing on the last state), every state kept, log-sum-exp normalisation. With one
-// tempo this is the plain N×N template filter.
+// tempo this is the plain N×N template filter. With a finite user_offset_prior c the emissions
+// see x − b, and each channel's b is then the mean of its residuals x − Σₛ P(s)·μ(s) over
+// its observed frames, shrunk by c frames of 0, as documented.
 struct Reference {
   Index n, tempos;
   Matrix transition;  // (from, to)
   Matrix mean, variance, response, response_variance;
   Vector tempo_values;
-  double scale;
+  double scale, prior;
   Vector log_p, first;  // log P(s, v); the first frame's P(s, v)
+  Vector residual_sum, observed_frames;  // per channel, for the offset
   bool started = false;
   explicit Reference(const PhaseMapper& m)
       : n(m.states()),
@@ -152,7 +159,10 @@ struct Reference {
         response_variance(m.learned_template().responder_variance()),
         tempo_values(Eigen::Map<const Vector>(m.params().tempos.data(), tempos)),
         scale(m.params().emission_scale),
-        first(Vector::Zero(n * tempos)) {
+        prior(m.params().user_offset_prior),
+        first(Vector::Zero(n * tempos)),
+        residual_sum(Vector::Zero(m.input_dimension())),
+        observed_frames(Vector::Zero(m.input_dimension())) {
     const Matrix& moves = m.tempo_transitions();
     const double eps = tempos > 1 ? m.params().tempo_switch : 0.0;
     for (Index v = 0; v < tempos; ++v)
@@ -179,12 +189,16 @@ struct Reference {
       lp = (transition.transpose() * p).array().log() + top;
     }
     started = true;
+    const bool adapt = std::isfinite(prior);
+    Vector shifted = x;
+    for (Index c = 0; adapt && c < x.size(); ++c)
+      if (observed_frames(c) + prior > 0.0) shifted(c) -= residual_sum(c) / (observed_frames(c) + prior);
     for (Index s = 0; s < n; ++s) {
       double e = 0.0;  // the emission, shared by every tempo
       for (Index c = 0; c < x.size(); ++c)
         if (observed(c) != 0.0)
           e += -0.5 * scale *
-               ((x(c) - mean(c, s)) * (x(c) - mean(c, s)) / variance(c, s) +
+               ((shifted(c) - mean(c, s)) * (shifted(c) - mean(c, s)) / variance(c, s) +
                 std::log(variance(c, s)));
       for (Index v = 0; v < tempos; ++v) lp(s + n * v) += e;
     }
@@ -193,6 +207,14 @@ struct Reference {
     const Vector pj = log_p.array().exp();
     const Matrix joint = pj.reshaped(n, tempos);
     const Vector p = joint.rowwise().sum();
+    if (adapt) {
+      const Vector expected = mean * p;
+      for (Index c = 0; c < x.size(); ++c)
+        if (observed(c) != 0.0) {
+          residual_sum(c) += x(c) - expected(c);
+          observed_frames(c) += 1.0;
+        }
+    }
     Trace out;
     out.joint = pj;
     out.tempo = Vector::Constant(1, joint.colwise().sum().dot(tempo_values));
@@ -311,14 +333,14 @@ TEST(PhaseMapperTest, TheDefaultBeamStaysCloseToTheExactFilter) {
   // Each step drops only edge states predicted below 1e-10 of the peak, at most N = 100 of
   // them: ≤ 1e-8 of the predicted mass. They lie far from the observed frame (their emission
   // is no larger than their peers'), so renormalising moves the posterior by about that
-  // much; 130 steps adding up without any forgetting stay below 1.3e-6. Measured: 4.5e-11.
+  // much; 130 steps adding up without any forgetting stay below 1.3e-6. Measured: 3.7e-13.
   const Deviation all = compare(beamed, x, Matrix::Ones(3, x.cols()));
   EXPECT_LT(all.worst(), 1.3e-6) << all;
   const Deviation masked = compare(beamed, x, some_mask(x.cols()));
   EXPECT_LT(masked.worst(), 1.3e-6) << masked;
   // The same with the default tempo bank: the beam drops whole phases (every tempo) whose
   // P(s) summed over the tempos is below 1e-10 of the peak, so the same bound holds.
-  // Measured: 4.2e-14 unmasked, 2.0e-11 masked (one tempo: 1.2e-12 and 3.8e-11).
+  // Measured: 2.1e-13 unmasked, 5.2e-11 masked (one tempo: 3.7e-13 and 7.7e-12).
   const PhaseMapper bank = fitted({}, d);
   ASSERT_EQ(bank.params().tempos.size(), 7u);
   const Deviation bank_all = compare(bank, x, Matrix::Ones(3, x.cols()));
@@ -449,15 +471,88 @@ TEST(PhaseMapperTest, ThePhaseAdvancesThroughATrainingTake) {
       EXPECT_GE(r.phase(t), r.phase(t - 1) - 2.0 * r.spread(t - 1) - 1e-12)
           << "take " << k << " frame " << t;
     // A take of the training set starts at its beginning and ends at its end; measured
-    // (default tempo bank) first ≤ 0.0054, last ≥ 0.989.
+    // (default tempo bank) first ≤ 0.0029, last ≥ 0.990.
     EXPECT_LE(r.phase(0), 0.05) << "take " << k;
     EXPECT_GE(r.phase(n - 1), 0.95) << "take " << k;
     // And answers the responder within the noise and the template's blur: measured RMS
-    // ≤ 0.0221 (default tempo bank) against the take's own responder (noise 0.02 per
+    // ≤ 0.0231 (default tempo bank) against the take's own responder (noise 0.02 per
     // channel), bound 0.06.
     const double rms = std::sqrt((r.y - d.responders[k]).squaredNorm() / static_cast<double>(2 * n));
     EXPECT_LT(rms, 0.06) << "take " << k;
   }
+}
+
+TEST(PhaseMapperTest, AnInfiniteOffsetPriorIsThePlainTemplateFilter) {
+  const Demos d;
+  const double never = std::numeric_limits<double>::infinity();
+  const Matrix& x = d.held_out.user;
+  const Matrix mask = some_mask(x.cols());
+  // Against the reference with no offset at all (1e-9 as for the adapting filter above).
+  const PhaseMapper plain = fitted({.beam = 0.0, .user_offset_prior = never}, d);
+  EXPECT_LT(compare(plain, x, Matrix::Ones(3, x.cols())).worst(), 1e-9);
+  EXPECT_LT(compare(plain, x, mask).worst(), 1e-9);
+  // Its offset stays 0, and adapting does change the answer (else the above proves nothing).
+  PhaseMapper::State s = plain.initial_state();
+  const Trace r = run(plain, s, x);
+  EXPECT_EQ(s.user_offset.cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(s.user_offset_count.cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_FALSE(same_run(r, run(fitted({.beam = 0.0}, d), x)));
+  // ∞ survives a model file.
+  const PhaseMapper loaded = support::round_trip(plain);
+  EXPECT_EQ(loaded.params().user_offset_prior, never);
+  EXPECT_TRUE(same_run(run(loaded, x, mask), run(plain, x, mask)));
+}
+
+TEST(PhaseMapperTest, TheOffsetFollowsAShiftedUser) {
+  const Demos d;
+  const Matrix& x = d.held_out.user;
+  const Index n = x.cols();
+  // The held-out take, performed 0.3 further along channel 0 and 0.25 back along channel 2.
+  const Vector shift{{0.3, 0.0, -0.25}};
+  const Matrix shifted = x.colwise() + shift;
+  const auto rms = [&](const Trace& r) {
+    return std::sqrt((r.y - d.held_out.responder).squaredNorm() / static_cast<double>(2 * n));
+  };
+  const double never = std::numeric_limits<double>::infinity();
+  const PhaseMapper plain = fitted({.user_offset_prior = never}, d);
+  const PhaseMapper adapting = fitted({.user_offset_prior = 20.0}, d);
+  PhaseMapper::State s = adapting.initial_state();
+  const Trace adapted = run(adapting, s, shifted);
+  // After n frames the estimate would be n/(n + 20) of the shift if every residual were the
+  // shift; but a shift along channel 2 (2u − 1) looks like a phase lag, and the filter
+  // explains part of it so: measured 0.69 and 0.80 of that on the shifted channels, 0.012
+  // on the other. Bounds: at least half, at most 1.1, and 0.05.
+  const Vector want = shift * (static_cast<double>(n) / static_cast<double>(n + 20));
+  for (Index c : {Index{0}, Index{2}}) {
+    EXPECT_GE(s.user_offset(c) / want(c), 0.5) << "channel " << c;
+    EXPECT_LE(s.user_offset(c) / want(c), 1.1) << "channel " << c;
+  }
+  EXPECT_LT(std::abs(s.user_offset(1)), 0.05);
+  EXPECT_EQ(s.user_offset_count, Vector::Constant(3, static_cast<double>(n)));
+  // And it answers the responder better than the plain filter: measured RMS 0.059 against
+  // 0.087 (0.68×). Bound 0.8×.
+  const double with = rms(adapted), without = rms(run(plain, shifted));
+  EXPECT_LT(with, 0.8 * without);
+  // Under a mask each channel counts and updates only its observed frames: channel 1 hidden
+  // throughout keeps an offset of 0.
+  Matrix mask = some_mask(n);
+  mask.row(1).setZero();
+  PhaseMapper::State m = adapting.initial_state();
+  (void)run(adapting, m, shifted, mask);
+  EXPECT_EQ(m.user_offset(1), 0.0);
+  const Vector counts = mask.rowwise().sum();
+  EXPECT_EQ(m.user_offset_count, counts);
+  // With channel 1 hidden the phase is less sure, and more of the shift goes into the phase:
+  // measured 0.50 and 0.51 of n_c/(n_c + 20) of the shift; bounds 0.35 and 1.1.
+  const Vector masked_want = shift.array() * counts.array() / (counts.array() + 20.0);
+  for (Index c : {Index{0}, Index{2}}) {
+    EXPECT_GE(m.user_offset(c) / masked_want(c), 0.35) << "channel " << c;
+    EXPECT_LE(m.user_offset(c) / masked_want(c), 1.1) << "channel " << c;
+  }
+  // A reset clears the offset.
+  adapting.reset(m);
+  EXPECT_EQ(m.user_offset.cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(m.user_offset_count.cwiseAbs().maxCoeff(), 0.0);
 }
 
 TEST(PhaseMapperTest, RoundTripsThroughBytesAndRefusesBadSettings) {
@@ -483,14 +578,16 @@ TEST(PhaseMapperTest, RoundTripsThroughBytesAndRefusesBadSettings) {
             std::bit_cast<std::uint64_t>(m.params().templates.resolution));
   ASSERT_EQ(support::get_u64(good, payload + 24), 3u);  // max_skip
   // The settings end after 8 fields, the tempo list (an 8-byte count + 8 bytes per tempo),
-  // tempo_switch, nearest_weight and nearest_count: here the default bank of 7 tempos.
+  // tempo_switch, nearest_weight, nearest_count and user_offset_prior: here the default
+  // bank of 7 tempos.
   ASSERT_EQ(m.params().tempos.size(), 7u);
   ASSERT_EQ(support::get_u64(good, payload + 64), m.params().tempos.size());  // the count
-  const std::size_t settings_end = payload + 8 * 8 + 8 + 8 * m.params().tempos.size() + 3 * 8;
-  ASSERT_EQ(support::get_u64(good, settings_end - 24),
+  const std::size_t settings_end = payload + 8 * 8 + 8 + 8 * m.params().tempos.size() + 4 * 8;
+  ASSERT_EQ(support::get_u64(good, settings_end - 32),
             std::bit_cast<std::uint64_t>(m.params().tempo_switch));
-  ASSERT_EQ(support::get_u64(good, settings_end - 8),
+  ASSERT_EQ(support::get_u64(good, settings_end - 16),
             static_cast<std::uint64_t>(m.params().nearest_count));
+  ASSERT_EQ(support::get_u64(good, settings_end - 8), std::bit_cast<std::uint64_t>(100.0));
   const std::string settled = "byte " + std::to_string(settings_end);
   support::Bytes b = good;
   support::put_u64(b, payload + 24, 0);
@@ -513,6 +610,18 @@ TEST(PhaseMapperTest, RoundTripsThroughBytesAndRefusesBadSettings) {
   EXPECT_TRUE(support::throws_with<duet::FormatError>(
       [&] { (void)duet::from_bytes<PhaseMapper>(b); },
       {settled, "Params::tempos[1] repeats Params::tempos[0] (0.3)"}));
+  b = good;
+  support::put_u64(b, settings_end - 8, std::bit_cast<std::uint64_t>(-1.0));
+  support::rechecksum(b);
+  EXPECT_TRUE(support::throws_with<duet::FormatError>(
+      [&] { (void)duet::from_bytes<PhaseMapper>(b); },
+      {settled, "Params::user_offset_prior is -1"}));
+  support::put_u64(b, settings_end - 8,
+                   std::bit_cast<std::uint64_t>(std::numeric_limits<double>::quiet_NaN()));
+  support::rechecksum(b);
+  EXPECT_TRUE(support::throws_with<duet::FormatError>(
+      [&] { (void)duet::from_bytes<PhaseMapper>(b); },
+      {settled, "Params::user_offset_prior is nan"}));
   // Transitions that no longer sum to 1.
   const std::size_t move0 =
       support::find_u64(good, std::bit_cast<std::uint64_t>(m.transitions()(0)));
@@ -550,6 +659,10 @@ TEST(PhaseMapperTest, RejectsEveryBadSetting) {
   EXPECT_TRUE(rejects({.tempo_switch = -0.1}, "Params::tempo_switch is -0.1 (expected a value in [0, 1))"));
   EXPECT_TRUE(rejects({.tempo_switch = 1.0}, "Params::tempo_switch is 1 (expected a value in [0, 1))"));
   EXPECT_TRUE(rejects({.tempo_switch = std::numeric_limits<double>::quiet_NaN()}, "Params::tempo_switch is nan"));
+  EXPECT_TRUE(rejects({.user_offset_prior = -1.0}, "PhaseMapper::PhaseMapper: Params::user_offset_prior is -1 (expected a value in [0, inf])"));
+  EXPECT_TRUE(rejects({.user_offset_prior = std::numeric_limits<double>::quiet_NaN()}, "Params::user_offset_prior is nan"));
+  EXPECT_NO_THROW(PhaseMapper({.user_offset_prior = 0.0}));
+  EXPECT_NO_THROW(PhaseMapper({.user_offset_prior = std::numeric_limits<double>::infinity()}));
   // The edges are valid: 64 distinct tempos, tempo 100, no tempo switch.
   std::vector<double> many(64);
   for (std::size_t i = 0; i < many.size(); ++i) many[i] = 0.5 + 0.1 * static_cast<double>(i);
@@ -660,13 +773,11 @@ TEST(PhaseMapperTest, TheTempoBankFollowsAFastStream) {
   const PhaseMapper bank = fitted({}, d), one = fitted({.tempos = {1.0}}, d);
   const Trace fast = run(bank, x), slow = run(one, x);
   const Index end = x.cols() - 1;
-  // The bank settles on a fast tempo and reaches the end. Measured: tempo 2.49, phase 0.993
-  // (template of N = 100 states).
+  // The bank settles on a fast tempo and reaches the end. Measured: tempo 1.96, phase 0.991.
   EXPECT_GT(fast.tempo(end), 1.5);
   EXPECT_GE(fast.phase(end), 0.9);
   // One tempo lags behind: its moves were learned at the demonstrations' speed. Measured: final
-  // phase 0.972, up to 0.086 behind the take's own phase i/40 on the way (the bank: at most 0.006
-  // ahead); mean |phase − i/40| 0.060 against the bank's 0.046.
+  // phase 0.963 against the bank's 0.991; mean |phase − i/40| 0.066 against 0.048.
   EXPECT_GT(fast.phase(end), slow.phase(end));
   const Vector truth = Vector::LinSpaced(x.cols(), 0.0, 1.0);
   EXPECT_LT((fast.phase - truth).cwiseAbs().mean(), (slow.phase - truth).cwiseAbs().mean());
@@ -741,6 +852,7 @@ BlendCheck check_blend(const PhaseMapper& m, const PhaseMapper& plain, const Dem
   EXPECT_TRUE(same_bits(got.probability, hmm.probability));
   EXPECT_TRUE(same_bits(got.joint, hmm.joint));
   EXPECT_TRUE(same_bits(got.response_spread, hmm.response_spread));  // the template's
+  EXPECT_TRUE(same_bits(got.offset, hmm.offset));
   const Neighbours nb(m, d);
   const double w = m.params().nearest_weight;
   const Index k = m.params().nearest_count;
@@ -754,7 +866,10 @@ BlendCheck check_blend(const PhaseMapper& m, const PhaseMapper& plain, const Dem
     const Vector p = got.probability.col(t);
     EXPECT_EQ(p.head(first).cwiseAbs().sum() + p.tail(m.states() - 1 - last).cwiseAbs().sum(), 0.0);
     Index gated = 0;
-    const Vector want = blended(nb, hmm.y.col(t), p, first, last, x.col(t), seen, w, k, gated);
+    // The neighbours are sought for the features less the offset before this step.
+    const Vector offset = t > 0 ? Vector(got.offset.col(t - 1)) : Vector::Zero(3);
+    const Vector xt = x.col(t) - offset;
+    const Vector want = blended(nb, hmm.y.col(t), p, first, last, xt, seen, w, k, gated);
     out.worst = std::max(out.worst, (got.y.col(t) - want).cwiseAbs().maxCoeff());
     out.mean_gated += static_cast<double>(gated) / static_cast<double>(x.cols());
     if (gated < k) ++out.fewer_than_k;
@@ -820,11 +935,14 @@ TEST(PhaseMapperTest, TheNearestBlendBreaksTiesByDemonstrationOrder) {
   Demos d;
   d.users.push_back(d.users[1]);
   d.responders.push_back((d.responders[1].array() + 0.5).matrix());
-  const PhaseMapper plain = fitted({}, d);
-  const Matrix& x = d.users[1];  // a training take: its own frames lie at distance 0
+  // A training take: its own frames lie at distance 0 (with no user offset to move them).
+  const double never = std::numeric_limits<double>::infinity();
+  const PhaseMapper plain = fitted({.user_offset_prior = never}, d);
+  const Matrix& x = d.users[1];
   for (const Index k : {Index{1}, Index{2}}) {
     SCOPED_TRACE("k " + std::to_string(k));
-    const PhaseMapper m = fitted({.nearest_weight = 1.0, .nearest_count = k}, d);
+    const PhaseMapper m =
+        fitted({.nearest_weight = 1.0, .nearest_count = k, .user_offset_prior = never}, d);
     const auto& paths = m.learned_template().state_paths();
     ASSERT_EQ(paths[4], paths[1]);
     EXPECT_LT(check_blend(m, plain, d, x).worst, 1e-12);  // 1e-12 as above
@@ -884,11 +1002,12 @@ TEST(PhaseMapperTest, RefusesBadNearestSettings) {
   // The edges are valid.
   EXPECT_NO_THROW(PhaseMapper({.nearest_weight = 0.0, .nearest_count = 1}));
   EXPECT_NO_THROW(PhaseMapper({.nearest_weight = 1.0, .nearest_count = 10000}));
-  // The defaults: no blend, 20 neighbours, moves up to 2 states.
+  // The defaults: no blend, 20 neighbours, moves up to 2 states, a user offset estimated.
   const PhaseMapper::Params p;
   EXPECT_EQ(p.nearest_weight, 0.0);
   EXPECT_EQ(p.nearest_count, 20);
   EXPECT_EQ(p.max_skip, 2);
+  EXPECT_EQ(p.user_offset_prior, 100.0);
 }
 
 TEST(PhaseMapperTest, TheBlendRoundTripsThroughBytesAndKeepsFramesOnlyWhenOn) {

@@ -77,15 +77,15 @@ TEST(HhiPhaseTest, AcrossPeopleThePhaseMapperBeatsTheMeanPose) {
       }
   }
   ASSERT_EQ(folds, 36);
-  // Measured with the defaults (g++ 12 -O2): 0.915× the mean pose (135.2 mm against 147.7),
-  // better in 33 of 36 folds (compare_mappers prints the same protocol beside settings chosen
+  // Measured with the defaults (g++ 12 -O2): 0.912× the mean pose (134.8 mm against 147.7),
+  // better in 34 of 36 folds (compare_mappers prints the same protocol beside settings chosen
   // by inner folds). The bounds leave a margin for rounding differences between compilers,
-  // which can move a tracker's path.
+  // which can move a tracker's path; the fold count is the issue's 32.
   const double ratio = phase_sum / mean_sum;
   RecordProperty("ratio_to_mean_pose", std::to_string(ratio));
   RecordProperty("folds_better", better);
-  EXPECT_LT(ratio, 0.94);
-  EXPECT_GE(better, 30);
+  EXPECT_LT(ratio, 0.925);
+  EXPECT_GE(better, 32);
 }
 
 TEST(HhiPhaseTest, ThePhaseIsMonotoneAndReachesTheEndOnEveryDemonstration) {
@@ -121,12 +121,13 @@ TEST(HhiPhaseTest, ThePhaseIsMonotoneAndReachesTheEndOnEveryDemonstration) {
       }
     }
   EXPECT_EQ(recordings, 72);
-  // Not every one: measured 59 of 72 with the defaults. Of the others, 6 stall before 0.45
-  // (two are the truncated shaking/pair_0_rec_1, 44 frames, which ends early for real) and
-  // the other 7 end between 0.6 and 0.93. The issue asks for all 72: a miss, reported in its
-  // closing note; this bound keeps the measured state from getting worse.
+  // Not every one: measured 61 of 72 with the defaults (two of the misses are the truncated
+  // shaking/pair_0_rec_1, 44 frames, which ends early for real; in the others the filter
+  // parks on a template frame that fits a stretch of the take as well as the frames it passes
+  // through). The issue asks for all 72: a miss, reported in its closing note; this bound
+  // keeps the measured state from getting worse.
   RecordProperty("reached_the_end", reached);
-  EXPECT_GE(reached, 56);
+  EXPECT_GE(reached, 58);
 }
 
 }  // namespace

@@ -207,9 +207,9 @@ TEST(SerializationTest, HeaderProblemsAreFormatErrors) {
   EXPECT_TRUE(support::throws_with<duet::FormatError>(
       [&] { (void)duet::from_bytes<duet::Linear>(b); }, {"byte 0", "magic number"}));
   b = good;
-  b[8] = 3;
+  b[8] = 2;
   EXPECT_TRUE(support::throws_with<duet::FormatError>(
-      [&] { (void)duet::from_bytes<duet::Linear>(b); }, {"byte 8", "format version 3 (expected 2)"}));
+      [&] { (void)duet::from_bytes<duet::Linear>(b); }, {"byte 8", "format version 2 (expected 3)"}));
   b = good;
   put_u64(b, 30, std::uint64_t{1} << 60);
   EXPECT_TRUE(support::throws_with<duet::FormatError>(
