@@ -327,7 +327,8 @@ struct Choice {
 // other pair held out in turn and answered by a model learned from the remaining pairs (never
 // `held`, whose people are the test's everywhere). Each choice minimises the error summed over
 // all these inner folds (one interaction's 3 or 4 alone choose noisily): the grid's setting,
-// and, for the library's defaults, the blend weight and the start pose's τ.
+// and, for the library's defaults, the user-offset prior, the blend weight and the start
+// pose's τ.
 Choice choose_by_inner_folds(const PhaseData& data, int held) {
   struct Inner {
     std::vector<duet::Demonstration> train, test;

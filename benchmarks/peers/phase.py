@@ -1,7 +1,9 @@
 #!/usr/bin/python3
 """duet::PhaseMapper's live step against the same step in numpy, side by side.
 
-The numpy peer runs exactly the forward-filter update of PhaseMapper::step on
+The numpy peer runs the plain single-tempo forward-filter update of
+PhaseMapper::step (without the tempo bank and the user-offset estimate that
+BM_PhaseMapper_Step runs by default, so duet does more work per step) on
 a synthetic template HMM of the benchmark's shapes (N = 300 states, p = 24 and
 p = 6 user features, q = 24 responder channels, max_skip 4), dense over all
 states as numpy does it naturally (vectorised over the states, no beam):

@@ -60,8 +60,9 @@ namespace duet {
 /// x − Σₛ P(s)·μ(s) (the observed frame less the posterior-mean template frame) shrunk toward
 /// 0 by c frames of prior: after n observed frames of a channel, b = (Σ residuals)/(n + c).
 /// Each step weighs its emissions (and seeks its nearest neighbours) with x − b, then adds its
-/// residual to b; unobserved channels neither use nor update theirs. State::user_offset holds
-/// b; a reset clears it. c = ∞ never adapts (b stays 0: the plain template HMM). The default
+/// residual to b. Unobserved channels neither use nor update theirs; nor does a non-finite
+/// value (with which the unmasked step ignores that frame's emissions). State::user_offset
+/// holds b; a reset clears it. c = ∞ never adapts (b stays 0: the plain template HMM). The default
 /// of 100 frames lets b grow slowly, so the motion itself is not absorbed into it; on the HHI
 /// recordings it lowers the error on people the model has not seen, and compare_mappers'
 /// inner leave-one-pair-out folds choose it over ∞, 300 and 1000 for every held-out pair (see
@@ -590,7 +591,7 @@ class PhaseMapper {
       // The offset: the running mean of the residuals, shrunk by user_offset_prior frames of 0.
       s.expected.noalias() = template_.user_mean().middleCols(first, width) * post;
       for (Index c = 0; c < s.user_offset.size(); ++c) {
-        if (s.weight(c) == 0.0) continue;
+        if (s.weight(c) == 0.0 || !std::isfinite(features(c))) continue;
         s.user_offset_count(c) += 1.0;
         s.user_offset(c) += (features(c) - s.expected(c) - s.user_offset(c)) /
                             (s.user_offset_count(c) + params_.user_offset_prior);

@@ -216,6 +216,9 @@ struct Reference {
         }
     }
     Trace out;
+    out.offset = Vector::Zero(x.size());
+    for (Index c = 0; adapt && c < x.size(); ++c)
+      if (observed_frames(c) + prior > 0.0) out.offset(c) = residual_sum(c) / (observed_frames(c) + prior);
     out.joint = pj;
     out.tempo = Vector::Constant(1, joint.colwise().sum().dot(tempo_values));
     out.probability = p;
@@ -237,14 +240,15 @@ struct Reference {
 // relative to the largest tempo (it is a mean of values up to that).
 struct Deviation {
   double y = 0, probability = 0, response_spread = 0, phase = 0, spread = 0, joint = 0, tempo = 0;
+  double offset = 0;
   double worst() const {
-    return std::max({y, probability, response_spread, phase, spread, joint, tempo});
+    return std::max({y, probability, response_spread, phase, spread, joint, tempo, offset});
   }
 };
 std::ostream& operator<<(std::ostream& o, const Deviation& d) {
   return o << "y " << d.y << " P " << d.probability << " response_spread " << d.response_spread
            << " phase " << d.phase << " spread " << d.spread << " joint " << d.joint << " tempo "
-           << d.tempo;
+           << d.tempo << " offset " << d.offset;
 }
 Deviation compare(const PhaseMapper& m, const Matrix& x, const Matrix& mask) {
   const Trace got = run(m, x, mask);
@@ -264,6 +268,7 @@ Deviation compare(const PhaseMapper& m, const Matrix& x, const Matrix& mask) {
                                            want.spread(0) * want.spread(0)));
     d.joint = std::max(d.joint, (got.joint.col(t) - want.joint).cwiseAbs().maxCoeff());
     d.tempo = std::max(d.tempo, std::abs(got.tempo(t) - want.tempo(0)) / fastest);
+    d.offset = std::max(d.offset, (got.offset.col(t) - want.offset).cwiseAbs().maxCoeff());
   }
   return d;
 }
@@ -310,7 +315,8 @@ TEST(PhaseMapperTest, WithoutTheBeamEqualsTheDenseLogDomainFilter) {
   const Matrix& x = d.held_out.user;
   // Every quantity is a probability or a mean of values ≤ 1.5 in size; the two filters
   // differ only in rounding (linear domain with a per-step rescale vs log domain), and the
-  // filter forgets its past, so errors do not accumulate: measured ≤ 2e-15, bound 1e-9.
+  // filter forgets its past (but for the user offset, a running mean of rounded residuals), so
+  // errors do not accumulate: measured ≤ 2e-15, bound 1e-9.
   const Deviation all = compare(exact, x, Matrix::Ones(3, x.cols()));
   EXPECT_LT(all.worst(), 1e-9) << all;
   const Deviation masked = compare(exact, x, some_mask(x.cols()));
@@ -371,7 +377,7 @@ TEST(PhaseMapperTest, MasksIgnoreUnobservedChannelsWhateverTheyHold) {
   // A NaN is unobserved even where the mask says observed.
   EXPECT_TRUE(same_run(run(m, nan, Matrix::Ones(3, n)), truth));
   // Hiding a channel does change the answer (else the checks above prove nothing).
-  EXPECT_FALSE(same_run(truth, run(m, x)));
+  EXPECT_FALSE(same_bits(truth.y, run(m, x).y));
 }
 
 TEST(PhaseMapperTest, AnAllZeroMaskMovesThePhaseByTheTransitionsAlone) {
@@ -496,7 +502,7 @@ TEST(PhaseMapperTest, AnInfiniteOffsetPriorIsThePlainTemplateFilter) {
   const Trace r = run(plain, s, x);
   EXPECT_EQ(s.user_offset.cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ(s.user_offset_count.cwiseAbs().maxCoeff(), 0.0);
-  EXPECT_FALSE(same_run(r, run(fitted({.beam = 0.0}, d), x)));
+  EXPECT_FALSE(same_bits(r.y, run(fitted({.beam = 0.0}, d), x).y));
   // ∞ survives a model file.
   const PhaseMapper loaded = support::round_trip(plain);
   EXPECT_EQ(loaded.params().user_offset_prior, never);
@@ -553,6 +559,33 @@ TEST(PhaseMapperTest, TheOffsetFollowsAShiftedUser) {
   adapting.reset(m);
   EXPECT_EQ(m.user_offset.cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ(m.user_offset_count.cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(PhaseMapperTest, ANonFiniteFrameLeavesTheOffsetAlone) {
+  const Demos d;
+  const PhaseMapper m = fitted({}, d);
+  const Matrix& x = d.held_out.user;
+  // Frame 40 holds NaN in channel 0 and +inf in channel 2, given to the unmasked step: that
+  // step ignores its emissions, and the offset skips those two channels there (channel 1
+  // still counts the frame).
+  Matrix bad = x;
+  bad(0, 40) = std::numeric_limits<double>::quiet_NaN();
+  bad(2, 40) = std::numeric_limits<double>::infinity();
+  PhaseMapper::State s = m.initial_state();
+  const Trace r = run(m, s, bad);
+  EXPECT_TRUE(r.offset.allFinite());
+  EXPECT_TRUE(r.y.allFinite());
+  const double n = static_cast<double>(x.cols());
+  EXPECT_EQ(s.user_offset_count, (Vector{{n - 1.0, n, n - 1.0}}));
+  // Before that frame the run is the clean run's, bit for bit; after it the stream goes on
+  // tracking (the frame's emissions ignored, the offset kept), so the last frames agree with
+  // the clean run's closely: measured 1.5e-5 in the phase and 1.5e-4 in the offset at the
+  // last frame; bounds 0.01.
+  const Trace clean = run(m, x);
+  EXPECT_TRUE(same_bits(Matrix(r.y.leftCols(40)), Matrix(clean.y.leftCols(40))));
+  const Index end = x.cols() - 1;
+  EXPECT_LT(std::abs(r.phase(end) - clean.phase(end)), 0.01);
+  EXPECT_LT((r.offset.col(end) - clean.offset.col(end)).cwiseAbs().maxCoeff(), 0.01);
 }
 
 TEST(PhaseMapperTest, RoundTripsThroughBytesAndRefusesBadSettings) {
@@ -727,8 +760,8 @@ TEST(PhaseMapperTest, WithoutTheBeamEqualsTheDenseJointFilterOverTempos) {
   const Demos d;
   const Matrix& x = d.held_out.user;
   // The default bank of 7 tempos and a 3-tempo bank, against the NV-state reference: as for
-  // one tempo, rounding only, and the filter forgets its past; measured ≤ 8.4e-16 (joint) and ≤ 7.8e-16
-  // (the squared response spread), bound 1e-9.
+  // one tempo, rounding only; measured ≤ 8.4e-16 (joint) and ≤ 7.8e-16 (the squared response
+  // spread), bound 1e-9.
   for (const PhaseMapper::Params& p :
        {PhaseMapper::Params{.beam = 0.0}, PhaseMapper::Params{.beam = 0.0, .tempos = {0.5, 1.0, 2.0}}}) {
     const PhaseMapper exact = fitted(p, d);
