@@ -4,7 +4,7 @@
 //
 // BM_PhaseMapper_Step/<p>/<beam>: p user features (24 or 6), q = 24 responder channels,
 // max_skip 4 and a template at the medoid's full rate (Template::Params::resolution 1, so 300
-// states); beam 10 is Params::beam = 1e-10 (the default), beam 0 is the exact filter (every
+// states); beam 6 is Params::beam = 1e-6 (the default), beam 0 is the exact filter (every
 // state kept). The mapper is fitted on 5 seeded synthetic takes of 300 frames (smooth
 // curves of a time-warped phase, plus noise); the held-out take (another seed) is stepped
 // frame by frame, cycling through it with a reset at its end. Counter `states` is the mean
@@ -142,17 +142,17 @@ void BM_PhaseMapper_Step(benchmark::State& state) {
   std::snprintf(label, sizeof label, beam == 0.0 ? "exact" : "beam %g", beam);
   state.SetLabel(label);
 }
-BENCHMARK(BM_PhaseMapper_Step)->ArgsProduct({{24, 6}, {10, 0}});
+BENCHMARK(BM_PhaseMapper_Step)->ArgsProduct({{24, 6}, {6, 0}});
 
 void BM_PhaseMapper_Plain(benchmark::State& state) {
   const duet::Index p = state.range(0);
-  step_through(state, fitted(p, 1e-10, 0.0, std::numeric_limits<double>::infinity()), p);
+  step_through(state, fitted(p, duet::PhaseMapper::Params{}.beam, 0.0, std::numeric_limits<double>::infinity()), p);
 }
 BENCHMARK(BM_PhaseMapper_Plain)->Arg(24)->Arg(6);
 
 void BM_PhaseMapper_Blend(benchmark::State& state) {
   const duet::Index p = state.range(0);
-  step_through(state, fitted(p, 1e-10, 0.3), p);
+  step_through(state, fitted(p, duet::PhaseMapper::Params{}.beam, 0.3), p);
 }
 BENCHMARK(BM_PhaseMapper_Blend)->Arg(24)->Arg(6);
 

@@ -230,8 +230,8 @@ constexpr std::array<PhaseSetting, 18> phase_grid = {
      {10.0, 0.1, 1.0}, {10.0, 0.3, 1.0}, {10.0, 1.0, 1.0}}};
 constexpr std::array<double, 4> nearest_weights = {0.0, 0.15, 0.3, 0.5};
 constexpr std::array<double, 4> start_taus = {10.0, 30.0, 100.0, 300.0};
-constexpr std::array<double, 4> offset_priors = {std::numeric_limits<double>::infinity(), 100.0,
-                                                 300.0, 1000.0};
+constexpr std::array<double, 5> offset_priors = {std::numeric_limits<double>::infinity(), 30.0,
+                                                 100.0, 300.0, 1000.0};
 constexpr std::array<double, 4> speeds = {0.3, 0.5, 2.0, 2.5};
 
 // Every recording of one interaction in one direction, in the body frame, with its pair.

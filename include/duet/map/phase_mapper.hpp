@@ -31,7 +31,10 @@ namespace duet {
 /// normalised); past the last state the phase stays at the end. A state emits the user's
 /// features as a Gaussian with the template frame's mean and per-channel variance, floored at
 /// Params::variance_floor times the channel's mean template variance; its log-density is
-/// multiplied by Params::emission_scale (below 1 tempers channels that move together).
+/// multiplied by Params::emission_scale (below 1 tempers channels that move together). The
+/// default, 0.03, is weak: the transitions then carry the phase through stretches where many
+/// template frames fit the user alike, where stronger emissions park it on one of them (see
+/// @ref page_phase).
 ///
 /// step() runs one causal forward-filter update: predict by the transitions, weigh by the
 /// emission, normalise. States whose predicted probability falls below Params::beam times the
@@ -65,8 +68,8 @@ namespace duet {
 /// holds b; a reset clears it. c = ∞ never adapts (b stays 0: the plain template HMM). The default
 /// of 100 frames lets b grow slowly, so the motion itself is not absorbed into it; on the HHI
 /// recordings it lowers the error on people the model has not seen, and compare_mappers'
-/// inner leave-one-pair-out folds choose it over ∞, 300 and 1000 for every held-out pair (see
-/// @ref page_phase). (This is the user's offset, not the responder's start-pose offset of
+/// inner leave-one-pair-out folds prefer a finite prior to ∞ for every held-out pair (30 for
+/// four of the five, 100 for the other; see @ref page_phase). (This is the user's offset, not the responder's start-pose offset of
 /// duet::StartBlend::Offset.)
 ///
 /// Nearest neighbours: with Params::nearest_weight w > 0, fit() also keeps every training
@@ -95,11 +98,11 @@ class PhaseMapper {
     Index max_skip = 2;              ///< the largest forward move per frame, ≥ 1
     double transition_floor = 0.02;  ///< least probability of each move 0..max_skip, in [0, 1)
     double variance_floor = 3.0;     ///< emission variance floor, × the channel's mean, > 0
-    double emission_scale = 0.1;     ///< multiplies the emission log-density, > 0
-    double beam = 1e-10;             ///< relative pruning threshold, in [0, 1); 0 = exact
+    double emission_scale = 0.03;    ///< multiplies the emission log-density, > 0
+    double beam = 1e-6;              ///< relative pruning threshold, in [0, 1); 0 = exact
     /// the tempos tracked, each in (0, 100], distinct ({1}: the plain template HMM)
     std::vector<double> tempos = {0.3, 0.5, 0.7, 1.0, 1.4, 2.0, 3.0};
-    double tempo_switch = 0.02;  ///< per-frame probability of changing tempo, in [0, 1)
+    double tempo_switch = 0.01;  ///< per-frame probability of changing tempo, in [0, 1)
     /// the nearest training frames' share of the output, in [0, 1] (0: the template HMM alone)
     double nearest_weight = 0.0;
     Index nearest_count = 20;  ///< the training frames averaged by the blend, 1..10000

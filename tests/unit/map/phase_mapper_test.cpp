@@ -316,7 +316,7 @@ TEST(PhaseMapperTest, WithoutTheBeamEqualsTheDenseLogDomainFilter) {
   // Every quantity is a probability or a mean of values ≤ 1.5 in size; the two filters
   // differ only in rounding (linear domain with a per-step rescale vs log domain), and the
   // filter forgets its past (but for the user offset, a running mean of rounded residuals), so
-  // errors do not accumulate: measured ≤ 2e-15, bound 1e-9.
+  // errors do not accumulate: measured ≤ 5.6e-16, bound 1e-9.
   const Deviation all = compare(exact, x, Matrix::Ones(3, x.cols()));
   EXPECT_LT(all.worst(), 1e-9) << all;
   const Deviation masked = compare(exact, x, some_mask(x.cols()));
@@ -333,13 +333,13 @@ TEST(PhaseMapperTest, WithoutTheBeamEqualsTheDenseLogDomainFilter) {
 
 TEST(PhaseMapperTest, TheDefaultBeamStaysCloseToTheExactFilter) {
   const Demos d;
-  const PhaseMapper beamed = fitted({.tempos = {1.0}}, d);
-  ASSERT_EQ(beamed.params().beam, 1e-10);
+  const PhaseMapper beamed = fitted({.beam = 1e-10, .tempos = {1.0}}, d);
   const Matrix& x = d.held_out.user;
-  // Each step drops only edge states predicted below 1e-10 of the peak, at most N = 100 of
-  // them: ≤ 1e-8 of the predicted mass. They lie far from the observed frame (their emission
-  // is no larger than their peers'), so renormalising moves the posterior by about that
-  // much; 130 steps adding up without any forgetting stay below 1.3e-6. Measured: 3.7e-13.
+  // A beam of 1e-10 first, where the bound is tight. Each step drops only edge states
+  // predicted below 1e-10 of the peak, at most N = 100 of them: ≤ 1e-8 of the predicted
+  // mass. They lie far from the observed frame (their emission is no larger than their
+  // peers'), so renormalising moves the posterior by about that much; 130 steps adding up
+  // without any forgetting stay below 1.3e-6. Measured: 3.7e-13.
   const Deviation all = compare(beamed, x, Matrix::Ones(3, x.cols()));
   EXPECT_LT(all.worst(), 1.3e-6) << all;
   const Deviation masked = compare(beamed, x, some_mask(x.cols()));
@@ -347,12 +347,21 @@ TEST(PhaseMapperTest, TheDefaultBeamStaysCloseToTheExactFilter) {
   // The same with the default tempo bank: the beam drops whole phases (every tempo) whose
   // P(s) summed over the tempos is below 1e-10 of the peak, so the same bound holds.
   // Measured: 2.1e-13 unmasked, 5.2e-11 masked (one tempo: 3.7e-13 and 7.7e-12).
-  const PhaseMapper bank = fitted({}, d);
+  const PhaseMapper bank = fitted({.beam = 1e-10}, d);
   ASSERT_EQ(bank.params().tempos.size(), 7u);
   const Deviation bank_all = compare(bank, x, Matrix::Ones(3, x.cols()));
   EXPECT_LT(bank_all.worst(), 1.3e-6) << bank_all;
   const Deviation bank_masked = compare(bank, x, some_mask(x.cols()));
   EXPECT_LT(bank_masked.worst(), 1.3e-6) << bank_masked;
+  // The default beam, 1e-6, with the default bank: by the same argument ≤ 1e-4 of the mass a
+  // step, 1.3e-2 over the 130 steps. Measured: 2.5e-8 unmasked, 4.7e-7 masked (one tempo:
+  // 3.8e-8 and 1.6e-7).
+  const PhaseMapper defaults = fitted({}, d);
+  ASSERT_EQ(defaults.params().beam, 1e-6);
+  const Deviation default_all = compare(defaults, x, Matrix::Ones(3, x.cols()));
+  EXPECT_LT(default_all.worst(), 1.3e-2) << default_all;
+  const Deviation default_masked = compare(defaults, x, some_mask(x.cols()));
+  EXPECT_LT(default_masked.worst(), 1.3e-2) << default_masked;
   // The beam did prune: the window is narrower than the N states at the end.
   const Trace r = run(beamed, x);
   EXPECT_LT(r.last(x.cols() - 1) - r.first(x.cols() - 1) + 1, static_cast<double>(beamed.states()));
@@ -472,16 +481,17 @@ TEST(PhaseMapperTest, ThePhaseAdvancesThroughATrainingTake) {
     // The prediction only moves mass forward, so the posterior mean can fall back only by
     // the emission reweighting the previous posterior over its support, whose width is a few
     // spreads: the rule allows 2 spreads (+1e-12 for rounding). Measured with the default
-    // tempo bank: the phase never falls (with one tempo the largest fall was 0.15 spreads).
+    // tempo bank: the phase never falls (nor with one tempo; with the former emission scale
+    // 0.1 one tempo fell by up to 0.15 spreads).
     for (Index t = 1; t < n; ++t)
       EXPECT_GE(r.phase(t), r.phase(t - 1) - 2.0 * r.spread(t - 1) - 1e-12)
           << "take " << k << " frame " << t;
     // A take of the training set starts at its beginning and ends at its end; measured
-    // (default tempo bank) first ≤ 0.0029, last ≥ 0.990.
+    // (default tempo bank) first ≤ 0.0067, last ≥ 0.984.
     EXPECT_LE(r.phase(0), 0.05) << "take " << k;
     EXPECT_GE(r.phase(n - 1), 0.95) << "take " << k;
     // And answers the responder within the noise and the template's blur: measured RMS
-    // ≤ 0.0231 (default tempo bank) against the take's own responder (noise 0.02 per
+    // ≤ 0.0270 (default tempo bank) against the take's own responder (noise 0.02 per
     // channel), bound 0.06.
     const double rms = std::sqrt((r.y - d.responders[k]).squaredNorm() / static_cast<double>(2 * n));
     EXPECT_LT(rms, 0.06) << "take " << k;
@@ -526,8 +536,8 @@ TEST(PhaseMapperTest, TheOffsetFollowsAShiftedUser) {
   const Trace adapted = run(adapting, s, shifted);
   // After n frames the estimate would be n/(n + 20) of the shift if every residual were the
   // shift; but a shift along channel 2 (2u − 1) looks like a phase lag, and the filter
-  // explains part of it so: measured 0.69 and 0.80 of that on the shifted channels, 0.012
-  // on the other. Bounds: at least half, at most 1.1, and 0.05.
+  // explains part of it so: measured 0.68 and 0.78 of that on the shifted channels,
+  // 0.0007 on the other. Bounds: at least half, at most 1.1, and 0.05.
   const Vector want = shift * (static_cast<double>(n) / static_cast<double>(n + 20));
   for (Index c : {Index{0}, Index{2}}) {
     EXPECT_GE(s.user_offset(c) / want(c), 0.5) << "channel " << c;
@@ -535,8 +545,8 @@ TEST(PhaseMapperTest, TheOffsetFollowsAShiftedUser) {
   }
   EXPECT_LT(std::abs(s.user_offset(1)), 0.05);
   EXPECT_EQ(s.user_offset_count, Vector::Constant(3, static_cast<double>(n)));
-  // And it answers the responder better than the plain filter: measured RMS 0.059 against
-  // 0.087 (0.68×). Bound 0.8×.
+  // And it answers the responder better than the plain filter: measured RMS 0.060 against
+  // 0.090 (0.67×). Bound 0.8×.
   const double with = rms(adapted), without = rms(run(plain, shifted));
   EXPECT_LT(with, 0.8 * without);
   // Under a mask each channel counts and updates only its observed frames: channel 1 hidden
@@ -549,7 +559,7 @@ TEST(PhaseMapperTest, TheOffsetFollowsAShiftedUser) {
   const Vector counts = mask.rowwise().sum();
   EXPECT_EQ(m.user_offset_count, counts);
   // With channel 1 hidden the phase is less sure, and more of the shift goes into the phase:
-  // measured 0.50 and 0.51 of n_c/(n_c + 20) of the shift; bounds 0.35 and 1.1.
+  // measured 0.51 and 0.50 of n_c/(n_c + 20) of the shift; bounds 0.35 and 1.1.
   const Vector masked_want = shift.array() * counts.array() / (counts.array() + 20.0);
   for (Index c : {Index{0}, Index{2}}) {
     EXPECT_GE(m.user_offset(c) / masked_want(c), 0.35) << "channel " << c;
@@ -579,7 +589,7 @@ TEST(PhaseMapperTest, ANonFiniteFrameLeavesTheOffsetAlone) {
   EXPECT_EQ(s.user_offset_count, (Vector{{n - 1.0, n, n - 1.0}}));
   // Before that frame the run is the clean run's, bit for bit; after it the stream goes on
   // tracking (the frame's emissions ignored, the offset kept), so the last frames agree with
-  // the clean run's closely: measured 1.5e-5 in the phase and 1.5e-4 in the offset at the
+  // the clean run's closely: measured 2.1e-5 in the phase and 1.8e-4 in the offset at the
   // last frame; bounds 0.01.
   const Trace clean = run(m, x);
   EXPECT_TRUE(same_bits(Matrix(r.y.leftCols(40)), Matrix(clean.y.leftCols(40))));
@@ -760,7 +770,7 @@ TEST(PhaseMapperTest, WithoutTheBeamEqualsTheDenseJointFilterOverTempos) {
   const Demos d;
   const Matrix& x = d.held_out.user;
   // The default bank of 7 tempos and a 3-tempo bank, against the NV-state reference: as for
-  // one tempo, rounding only; measured ≤ 8.4e-16 (joint) and ≤ 7.8e-16 (the squared response
+  // one tempo, rounding only; measured ≤ 2.0e-15 (joint) and ≤ 8.9e-16 (the squared response
   // spread), bound 1e-9.
   for (const PhaseMapper::Params& p :
        {PhaseMapper::Params{.beam = 0.0}, PhaseMapper::Params{.beam = 0.0, .tempos = {0.5, 1.0, 2.0}}}) {
@@ -806,11 +816,11 @@ TEST(PhaseMapperTest, TheTempoBankFollowsAFastStream) {
   const PhaseMapper bank = fitted({}, d), one = fitted({.tempos = {1.0}}, d);
   const Trace fast = run(bank, x), slow = run(one, x);
   const Index end = x.cols() - 1;
-  // The bank settles on a fast tempo and reaches the end. Measured: tempo 1.96, phase 0.991.
+  // The bank settles on a fast tempo and reaches the end. Measured: tempo 2.01, phase 0.982.
   EXPECT_GT(fast.tempo(end), 1.5);
   EXPECT_GE(fast.phase(end), 0.9);
   // One tempo lags behind: its moves were learned at the demonstrations' speed. Measured: final
-  // phase 0.963 against the bank's 0.991; mean |phase − i/40| 0.066 against 0.048.
+  // phase 0.921 against the bank's 0.982; mean |phase − i/40| 0.090 against 0.054.
   EXPECT_GT(fast.phase(end), slow.phase(end));
   const Vector truth = Vector::LinSpaced(x.cols(), 0.0, 1.0);
   EXPECT_LT((fast.phase - truth).cwiseAbs().mean(), (slow.phase - truth).cwiseAbs().mean());
@@ -938,7 +948,7 @@ TEST(PhaseMapperTest, TheNearestBlendEqualsTheBruteForceNeighbours) {
     ASSERT_EQ(m.states(), plain.states());
     // y is (1 − w)·(≤ 1.5) + w·(a mean of ≤ k frames of size ≤ 1.1), and the same neighbours
     // are found unless two distances tie within rounding: the sums differ only in order,
-    // 1e-12. Measured: 0 (k = 1), 2.2e-16 (k = 3), 1.1e-16 (k = 20, 10000); masked ≤ 1.1e-16.
+    // 1e-12. Measured: 0 (k = 1), 1.1e-16 (k = 3, 20, 10000); masked ≤ 2.2e-16.
     const BlendCheck all = check_blend(m, plain, d, x);
     EXPECT_LT(all.worst, 1e-12);
     EXPECT_EQ(all.blind_frames, 0);
@@ -949,9 +959,9 @@ TEST(PhaseMapperTest, TheNearestBlendEqualsTheBruteForceNeighbours) {
     EXPECT_EQ(masked.blind_frames, 5);  // frames 60..64: the w = 0 output, bit for bit
     EXPECT_EQ(masked.blended_frames, x.cols() - 5);
     // k = 10000 exceeds the 420 training frames: every gated frame is averaged, which pins
-    // the gate itself (a gate at 1e-4 of the peak instead fails here by 0.016; for k ≤ 20 the
-    // frames it adds are never among the nearest). Measured: 46.0 gated frames per step on
-    // average, never fewer than 20.
+    // the gate itself (a gate at 1e-4 of the peak instead fails here by 0.023; for k ≤ 20 the
+    // frames it adds are never among the nearest). Measured: 66.6 gated frames per step on
+    // average, never fewer than 35.
     if (k == 10000) {
       EXPECT_EQ(all.fewer_than_k, x.cols());
     } else {

@@ -77,8 +77,8 @@ TEST(HhiPhaseTest, AcrossPeopleThePhaseMapperBeatsTheMeanPose) {
       }
   }
   ASSERT_EQ(folds, 36);
-  // Measured with the defaults (g++ 12 -O2): 0.912× the mean pose (134.8 mm against 147.7),
-  // better in 34 of 36 folds (compare_mappers prints the same protocol beside settings chosen
+  // Measured with the defaults (g++ 12 -O2): 0.912× the mean pose (134.7 mm against 147.7),
+  // better in 36 of 36 folds (compare_mappers prints the same protocol beside settings chosen
   // by inner folds). The bounds leave a margin for rounding differences between compilers,
   // which can move a tracker's path; the fold count is the issue's 32.
   const double ratio = phase_sum / mean_sum;
@@ -121,13 +121,13 @@ TEST(HhiPhaseTest, ThePhaseIsMonotoneAndReachesTheEndOnEveryDemonstration) {
       }
     }
   EXPECT_EQ(recordings, 72);
-  // Not every one: measured 61 of 72 with the defaults (two of the misses are the truncated
+  // Not every one: measured 66 of 72 with the defaults (two of the misses are the truncated
   // shaking/pair_0_rec_1, 44 frames, which ends early for real; in the others the filter
   // parks on a template frame that fits a stretch of the take as well as the frames it passes
-  // through). The issue asks for all 72: a miss, reported in its closing note; this bound
+  // through, or lags the take's last, fast frames). The issue asks for all 72: a miss, reported in its closing note; this bound
   // keeps the measured state from getting worse.
   RecordProperty("reached_the_end", reached);
-  EXPECT_GE(reached, 58);
+  EXPECT_GE(reached, 63);
 }
 
 }  // namespace

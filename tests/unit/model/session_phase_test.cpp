@@ -259,8 +259,9 @@ TEST(SessionMaskTest, UnobservedChannelsAreIgnored) {
     max_difference = std::max(max_difference, (a - c).cwiseAbs().maxCoeff());
   }
   // Half the frames from 40 on without the moving arm: the response still follows the take.
-  // Largest difference from the fully observed session over the take, measured 3.3e-6 rad
-  // (g++ -O2) and 3.2e-3 rad (clang++ -O2: the filter is sensitive to rounding); the bound,
+  // Largest difference from the fully observed session over the take, measured 8.9e-3 rad
+  // (g++ -O2 and clang++ -O2 alike; it was 3.3e-6 and 3.2e-3 with the former emission scale
+  // 0.1, which made the filter sensitive to rounding); the bound,
   // 0.05 rad (3 degrees), is a sixth of the 0.3 rad the arm is raised at the bound's frame.
   EXPECT_LT(max_difference, 0.05);
 }
@@ -311,7 +312,7 @@ TEST(SessionPhaseTest, PhaseMapperReportsThePhase) {
   EXPECT_LT(back, 1.0 / 239.0);
   // The template has half a take's length (120 states, the default resolution 0.5): the
   // learned take starts within the first state and ends within the last two (measured:
-  // 0.0035 and 0.989; one state is 1/119 = 0.0084).
+  // 0.0051 and 0.986; one state is 1/119 = 0.0084).
   EXPECT_LT(first, 1.0 / 119.0);
   EXPECT_GT(last, 1.0 - 2.0 / 119.0);
   // Invalid frames have no phase.
@@ -349,8 +350,8 @@ void expect_tracks(const Model& m) {
     ASSERT_TRUE(o.allFinite()) << "frame " << t;
     phase = r.phase;
   }
-  // Measured at the last frame: 1 and 1 (g++ -O2), 0.98 (Pca) and 0.92 (Isomap) with
-  // clang++ -O2. Past 0.75 means the filter followed the raise, the hold and the lowering
+  // Measured at the last frame: 0.982 (Pca) and 0.984 (Isomap), with g++ -O2 and clang++ -O2
+  // alike. Past 0.75 means the filter followed the raise, the hold and the lowering
   // (the responder's arm is down again at (9 s + 0.35 s lag) / 12 s = 0.78 of the take).
   EXPECT_GT(phase, 0.75);
 }
