@@ -146,7 +146,8 @@ BENCHMARK(BM_PhaseMapper_Step)->ArgsProduct({{24, 6}, {6, 0}});
 
 void BM_PhaseMapper_Plain(benchmark::State& state) {
   const duet::Index p = state.range(0);
-  step_through(state, fitted(p, duet::PhaseMapper::Params{}.beam, 0.0, std::numeric_limits<double>::infinity()), p);
+  constexpr double never = std::numeric_limits<double>::infinity();
+  step_through(state, fitted(p, duet::PhaseMapper::Params{}.beam, 0.0, never), p);
 }
 BENCHMARK(BM_PhaseMapper_Plain)->Arg(24)->Arg(6);
 

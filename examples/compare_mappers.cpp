@@ -24,7 +24,7 @@
 // perfect-phase floor (the responder's own DTW to the template's responder). PhaseMapper runs
 // with the library's defaults, and with choices made by an inner leave-one-pair-out loop that
 // never sees the held-out pair (every other pair of every interaction and direction held out
-// in turn, learned from the remaining pairs): its setting from an 18-point grid (variance
+// in turn, learned from the remaining pairs): its setting from a 22-point grid (variance
 // floor × emission scale × template resolution), the prior of its user-offset estimate, the
 // weight of its nearest-neighbour blend, and τ for the responder's start pose given to
 // Session::reset (both duet::StartBlend rules). Then, with the defaults: the held-out pair
@@ -223,15 +223,16 @@ struct PhaseSetting {
   double variance_floor, emission_scale;
   double resolution;  // template frames per medoid frame; max_skip is 4 × resolution
 };
-constexpr std::array<PhaseSetting, 18> phase_grid = {
-    {{1.0, 0.05, 0.5}, {1.0, 0.1, 0.5}, {1.0, 0.3, 0.5}, {3.0, 0.05, 0.5}, {3.0, 0.1, 0.5},
-     {3.0, 0.3, 0.5}, {10.0, 0.1, 0.5}, {10.0, 0.3, 0.5}, {10.0, 1.0, 0.5}, {1.0, 0.05, 1.0},
-     {1.0, 0.1, 1.0}, {1.0, 0.3, 1.0}, {3.0, 0.05, 1.0}, {3.0, 0.1, 1.0}, {3.0, 0.3, 1.0},
-     {10.0, 0.1, 1.0}, {10.0, 0.3, 1.0}, {10.0, 1.0, 1.0}}};
+constexpr std::array<PhaseSetting, 22> phase_grid = {
+    {{1.0, 0.03, 0.5}, {1.0, 0.05, 0.5}, {1.0, 0.1, 0.5},  {1.0, 0.3, 0.5},  {3.0, 0.03, 0.5},
+     {3.0, 0.05, 0.5}, {3.0, 0.1, 0.5},  {3.0, 0.3, 0.5},  {10.0, 0.1, 0.5}, {10.0, 0.3, 0.5},
+     {10.0, 1.0, 0.5}, {1.0, 0.03, 1.0}, {1.0, 0.05, 1.0}, {1.0, 0.1, 1.0},  {1.0, 0.3, 1.0},
+     {3.0, 0.03, 1.0}, {3.0, 0.05, 1.0}, {3.0, 0.1, 1.0},  {3.0, 0.3, 1.0},  {10.0, 0.1, 1.0},
+     {10.0, 0.3, 1.0}, {10.0, 1.0, 1.0}}};
 constexpr std::array<double, 4> nearest_weights = {0.0, 0.15, 0.3, 0.5};
 constexpr std::array<double, 4> start_taus = {10.0, 30.0, 100.0, 300.0};
-constexpr std::array<double, 5> offset_priors = {std::numeric_limits<double>::infinity(), 30.0,
-                                                 100.0, 300.0, 1000.0};
+constexpr std::array<double, 6> offset_priors = {std::numeric_limits<double>::infinity(), 10.0,
+                                                 30.0, 100.0, 300.0, 1000.0};
 constexpr std::array<double, 4> speeds = {0.3, 0.5, 2.0, 2.5};
 
 // Every recording of one interaction in one direction, in the body frame, with its pair.

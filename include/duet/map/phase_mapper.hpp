@@ -65,12 +65,12 @@ namespace duet {
 /// Each step weighs its emissions (and seeks its nearest neighbours) with x − b, then adds its
 /// residual to b. Unobserved channels neither use nor update theirs; nor does a non-finite
 /// value (with which the unmasked step ignores that frame's emissions). State::user_offset
-/// holds b; a reset clears it. c = ∞ never adapts (b stays 0: the plain template HMM). The default
-/// of 100 frames lets b grow slowly, so the motion itself is not absorbed into it; on the HHI
-/// recordings it lowers the error on people the model has not seen, and compare_mappers'
-/// inner leave-one-pair-out folds prefer a finite prior to ∞ for every held-out pair (30 for
-/// four of the five, 100 for the other; see @ref page_phase). (This is the user's offset, not the responder's start-pose offset of
-/// duet::StartBlend::Offset.)
+/// holds b; a reset clears it. c = ∞ never adapts (b stays 0: the plain template HMM). The
+/// default of 100 frames lets b grow slowly, so the motion itself is not absorbed into it; on
+/// the HHI recordings it lowers the error on people the model has not seen, and
+/// compare_mappers' inner leave-one-pair-out folds choose a finite prior over ∞ for every
+/// held-out pair (see @ref page_phase). (This is the user's offset, not the responder's
+/// start-pose offset of duet::StartBlend::Offset.)
 ///
 /// Nearest neighbours: with Params::nearest_weight w > 0, fit() also keeps every training
 /// frame (the user's features and the responder's frame) under the template state its

@@ -136,8 +136,11 @@ Trace run(const PhaseMapper& m, const Matrix& x, const std::optional<Matrix>& ma
 // quantities only: N·V states (state s at tempo v is s + N·v), a full NV×NV transition matrix
 // built from tempo_transitions() and tempo_switch as documented (first the tempo switch —
 // stay 1 − ε, each other tempo ε/(V − 1) — then the move at the new tempo, moves past the
-// end landing on the last state), every state kept, log-sum-exp normalisation. With one
-// tempo this is the plain N×N template filter. With a finite user_offset_prior c the emissions
+// end landing on the last state), log-sum-exp normalisation. With one tempo this is the
+// plain N×N template filter. It keeps every state, or with `prune` applies the mapper's
+// documented beam to its prediction: the phases whose P(s) summed over the tempos falls
+// below beam × the peak are dropped from both ends of the predicted band (never from its
+// inside). With a finite user_offset_prior c the emissions
 // see x − b, and each channel's b is then the mean of its residuals x − Σₛ P(s)·μ(s) over
 // its observed frames, shrunk by c frames of 0, as documented.
 struct Reference {
@@ -145,11 +148,11 @@ struct Reference {
   Matrix transition;  // (from, to)
   Matrix mean, variance, response, response_variance;
   Vector tempo_values;
-  double scale, prior;
+  double scale, prior, beam;
   Vector log_p, first;  // log P(s, v); the first frame's P(s, v)
   Vector residual_sum, observed_frames;  // per channel, for the offset
   bool started = false;
-  explicit Reference(const PhaseMapper& m)
+  explicit Reference(const PhaseMapper& m, bool prune = false)
       : n(m.states()),
         tempos(static_cast<Index>(m.params().tempos.size())),
         transition(Matrix::Zero(n * tempos, n * tempos)),
@@ -160,6 +163,7 @@ struct Reference {
         tempo_values(Eigen::Map<const Vector>(m.params().tempos.data(), tempos)),
         scale(m.params().emission_scale),
         prior(m.params().user_offset_prior),
+        beam(prune ? m.params().beam : 0.0),
         first(Vector::Zero(n * tempos)),
         residual_sum(Vector::Zero(m.input_dimension())),
         observed_frames(Vector::Zero(m.input_dimension())) {
@@ -189,6 +193,20 @@ struct Reference {
       lp = (transition.transpose() * p).array().log() + top;
     }
     started = true;
+    if (beam > 0.0) {
+      const double peak = lp.maxCoeff();
+      const Vector predicted =
+          (lp.array() - peak).exp().matrix().reshaped(n, tempos).rowwise().sum();
+      const double top = predicted.maxCoeff();
+      Index lo = 0, hi = n - 1;
+      while (lo < hi && !(predicted(lo) > 0.0)) ++lo;  // the predicted band
+      while (hi > lo && !(predicted(hi) > 0.0)) --hi;
+      while (lo < hi && !(predicted(lo) > beam * top)) ++lo;
+      while (hi > lo && !(predicted(hi) > beam * top)) --hi;
+      for (Index s = 0; s < n; ++s)
+        if (s < lo || s > hi)
+          for (Index v = 0; v < tempos; ++v) lp(s + n * v) = -std::numeric_limits<double>::infinity();
+    }
     const bool adapt = std::isfinite(prior);
     Vector shifted = x;
     for (Index c = 0; adapt && c < x.size(); ++c)
@@ -250,9 +268,10 @@ std::ostream& operator<<(std::ostream& o, const Deviation& d) {
            << " phase " << d.phase << " spread " << d.spread << " joint " << d.joint << " tempo "
            << d.tempo << " offset " << d.offset;
 }
-Deviation compare(const PhaseMapper& m, const Matrix& x, const Matrix& mask) {
+Deviation compare(const PhaseMapper& m, const Matrix& x, const Matrix& mask,
+                  bool prune = false) {
   const Trace got = run(m, x, mask);
-  Reference ref(m);
+  Reference ref(m, prune);
   const double fastest = ref.tempo_values.maxCoeff();
   Deviation d;
   for (Index t = 0; t < x.cols(); ++t) {
@@ -333,35 +352,42 @@ TEST(PhaseMapperTest, WithoutTheBeamEqualsTheDenseLogDomainFilter) {
 
 TEST(PhaseMapperTest, TheDefaultBeamStaysCloseToTheExactFilter) {
   const Demos d;
-  const PhaseMapper beamed = fitted({.beam = 1e-10, .tempos = {1.0}}, d);
   const Matrix& x = d.held_out.user;
-  // A beam of 1e-10 first, where the bound is tight. Each step drops only edge states
-  // predicted below 1e-10 of the peak, at most N = 100 of them: ≤ 1e-8 of the predicted
-  // mass. They lie far from the observed frame (their emission is no larger than their
-  // peers'), so renormalising moves the posterior by about that much; 130 steps adding up
-  // without any forgetting stay below 1.3e-6. Measured: 3.7e-13.
-  const Deviation all = compare(beamed, x, Matrix::Ones(3, x.cols()));
-  EXPECT_LT(all.worst(), 1.3e-6) << all;
-  const Deviation masked = compare(beamed, x, some_mask(x.cols()));
-  EXPECT_LT(masked.worst(), 1.3e-6) << masked;
-  // The same with the default tempo bank: the beam drops whole phases (every tempo) whose
-  // P(s) summed over the tempos is below 1e-10 of the peak, so the same bound holds.
-  // Measured: 2.1e-13 unmasked, 5.2e-11 masked (one tempo: 3.7e-13 and 7.7e-12).
+  const PhaseMapper beamed = fitted({.beam = 1e-10, .tempos = {1.0}}, d);
   const PhaseMapper bank = fitted({.beam = 1e-10}, d);
-  ASSERT_EQ(bank.params().tempos.size(), 7u);
-  const Deviation bank_all = compare(bank, x, Matrix::Ones(3, x.cols()));
-  EXPECT_LT(bank_all.worst(), 1.3e-6) << bank_all;
-  const Deviation bank_masked = compare(bank, x, some_mask(x.cols()));
-  EXPECT_LT(bank_masked.worst(), 1.3e-6) << bank_masked;
-  // The default beam, 1e-6, with the default bank: by the same argument ≤ 1e-4 of the mass a
-  // step, 1.3e-2 over the 130 steps. Measured: 2.5e-8 unmasked, 4.7e-7 masked (one tempo:
-  // 3.8e-8 and 1.6e-7).
   const PhaseMapper defaults = fitted({}, d);
+  ASSERT_EQ(bank.params().tempos.size(), 7u);
   ASSERT_EQ(defaults.params().beam, 1e-6);
-  const Deviation default_all = compare(defaults, x, Matrix::Ones(3, x.cols()));
-  EXPECT_LT(default_all.worst(), 1.3e-2) << default_all;
-  const Deviation default_masked = compare(defaults, x, some_mask(x.cols()));
-  EXPECT_LT(default_masked.worst(), 1.3e-2) << default_masked;
+  ASSERT_EQ(defaults.states(), 50);
+  const auto label = [](const PhaseMapper& m) {
+    return ::testing::Message() << "beam " << m.params().beam << ", "
+                                << m.params().tempos.size() << " tempos";
+  };
+  // The beam is the documented rule: against the reference pruning alike, rounding only.
+  // Measured ≤ 1.8e-15, bound 1e-12; a reference pruning at 10 × the beam differs by 1.4e-11
+  // to 4.7e-6 on these runs.
+  for (const PhaseMapper* m : {&beamed, &bank, &defaults}) {
+    SCOPED_TRACE(label(*m));
+    const Deviation all = compare(*m, x, Matrix::Ones(3, x.cols()), true);
+    EXPECT_LT(all.worst(), 1e-12) << all;
+    const Deviation masked = compare(*m, x, some_mask(x.cols()), true);
+    EXPECT_LT(masked.worst(), 1e-12) << masked;
+  }
+  // And a small approximation of the exact filter. A step drops at most N = 50 edge phases,
+  // each predicted below `beam` × the peak (≤ 1): at most 50·beam of the predicted mass.
+  // Renormalising moves the posterior by at most twice that in L1, so a mean of values of
+  // size ≤ 1.5 by at most 150·beam; assuming the steps' errors only add up (the filter
+  // forgets, so they should not grow), 130 steps stay below 2e4·beam: 2e-6 for a beam of
+  // 1e-10, 2e-2 for the default 1e-6. Measured at 1e-10: 1.3e-12 unmasked, 2.2e-11 masked with
+  // one tempo; 7.9e-13 and 2.3e-11 with the bank. At 1e-6 (the bank): 2.5e-8 and 4.7e-7.
+  for (const PhaseMapper* m : {&beamed, &bank, &defaults}) {
+    SCOPED_TRACE(label(*m));
+    const double bound = 2e4 * m->params().beam;
+    const Deviation all = compare(*m, x, Matrix::Ones(3, x.cols()));
+    EXPECT_LT(all.worst(), bound) << all;
+    const Deviation masked = compare(*m, x, some_mask(x.cols()));
+    EXPECT_LT(masked.worst(), bound) << masked;
+  }
   // The beam did prune: the window is narrower than the N states at the end.
   const Trace r = run(beamed, x);
   EXPECT_LT(r.last(x.cols() - 1) - r.first(x.cols() - 1) + 1, static_cast<double>(beamed.states()));

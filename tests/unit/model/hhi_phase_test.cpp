@@ -121,11 +121,14 @@ TEST(HhiPhaseTest, ThePhaseIsMonotoneAndReachesTheEndOnEveryDemonstration) {
       }
     }
   EXPECT_EQ(recordings, 72);
-  // Not every one: measured 66 of 72 with the defaults (two of the misses are the truncated
-  // shaking/pair_0_rec_1, 44 frames, which ends early for real; in the others the filter
-  // parks on a template frame that fits a stretch of the take as well as the frames it passes
-  // through, or lags the take's last, fast frames). The issue asks for all 72: a miss, reported in its closing note; this bound
-  // keeps the measured state from getting worse.
+  // Not every one: measured 66 of 72 with the defaults. Two of the misses are the truncated
+  // shaking/pair_0_rec_1, 44 frames, which ends early for real. One waving take outruns the
+  // filter at its fast end. In one rocket take the user waits 130 frames, then does the rest
+  // at about six times the demonstrations' tempo, beyond the bank's 3×; and one rocket
+  // recording (both directions) stops short of the template's end itself: its own alignment
+  // is at 0.88 and 0.89 one frame before its end (see the phase page). The issue asks for all
+  // 72: a miss, reported in its closing note; this bound keeps the measured state from getting
+  // worse.
   RecordProperty("reached_the_end", reached);
   EXPECT_GE(reached, 63);
 }
