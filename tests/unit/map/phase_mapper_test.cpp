@@ -140,9 +140,9 @@ Trace run(const PhaseMapper& m, const Matrix& x, const std::optional<Matrix>& ma
 // plain N×N template filter. It keeps every state, or with `prune` applies the mapper's
 // documented beam to its prediction: the phases whose P(s) summed over the tempos falls
 // below beam × the peak are dropped from both ends of the predicted band (never from its
-// inside). With a finite user_offset_prior c the emissions
-// see x − b, and each channel's b is then the mean of its residuals x − Σₛ P(s)·μ(s) over
-// its observed frames, shrunk by c frames of 0, as documented.
+// inside). With a finite user_offset_prior c the emissions see x − b, and each channel's b is
+// then the mean of its residuals x − Σₛ P(s)·μ(s) over its observed frames, shrunk by c frames
+// of 0, as documented.
 struct Reference {
   Index n, tempos;
   Matrix transition;  // (from, to)
@@ -203,9 +203,10 @@ struct Reference {
       while (hi > lo && !(predicted(hi) > 0.0)) --hi;
       while (lo < hi && !(predicted(lo) > beam * top)) ++lo;
       while (hi > lo && !(predicted(hi) > beam * top)) --hi;
+      constexpr double none = -std::numeric_limits<double>::infinity();
       for (Index s = 0; s < n; ++s)
         if (s < lo || s > hi)
-          for (Index v = 0; v < tempos; ++v) lp(s + n * v) = -std::numeric_limits<double>::infinity();
+          for (Index v = 0; v < tempos; ++v) lp(s + n * v) = none;
     }
     const bool adapt = std::isfinite(prior);
     Vector shifted = x;
