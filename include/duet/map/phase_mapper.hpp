@@ -37,8 +37,10 @@ namespace duet {
 /// @ref page_phase).
 ///
 /// step() runs one causal forward-filter update: predict by the transitions, weigh by the
-/// emission, normalise. States whose predicted probability falls below Params::beam times the
-/// largest are dropped (0 keeps every state: the exact filter). The first frame starts from
+/// emission, normalise. The predicted band (the last band moved forward by the transitions)
+/// is trimmed from both ends, never inside, while its end state's predicted probability,
+/// summed over the tempos, is not above Params::beam times the largest; those states drop out
+/// (0 keeps every state with any probability: the exact filter). The first frame starts from
 /// the transitions out of state 0. The output is Σₛ P(s)·r(s), the posterior mean of the
 /// template's responder frames; the state also holds the phase estimate (posterior mean and
 /// standard deviation of s/(N − 1), 0 = start, 1 = end) and the response's per-channel

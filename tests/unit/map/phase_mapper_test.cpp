@@ -364,8 +364,8 @@ TEST(PhaseMapperTest, TheDefaultBeamStaysCloseToTheExactFilter) {
     return ::testing::Message() << "beam " << m.params().beam << ", "
                                 << m.params().tempos.size() << " tempos";
   };
-  // The beam is the documented rule: against the reference pruning alike, rounding only.
-  // Measured ≤ 1.8e-15, bound 1e-12; a reference pruning at 10 × the beam differs by 1.4e-11
+  // The mapper's beam is the documented rule: it matches the reference pruning alike, to
+  // rounding. Measured ≤ 1.8e-15, bound 1e-12; a reference pruning at 10 × the beam differs by 1.4e-11
   // to 4.7e-6 on these runs.
   for (const PhaseMapper* m : {&beamed, &bank, &defaults}) {
     SCOPED_TRACE(label(*m));
@@ -376,10 +376,12 @@ TEST(PhaseMapperTest, TheDefaultBeamStaysCloseToTheExactFilter) {
   }
   // And a small approximation of the exact filter. A step drops at most N = 50 edge phases,
   // each predicted below `beam` × the peak (≤ 1): at most 50·beam of the predicted mass.
-  // Renormalising moves the posterior by at most twice that in L1, so a mean of values of
-  // size ≤ 1.5 by at most 150·beam; assuming the steps' errors only add up (the filter
-  // forgets, so they should not grow), 130 steps stay below 2e4·beam: 2e-6 for a beam of
-  // 1e-10, 2e-2 for the default 1e-6. Measured at 1e-10: 1.3e-12 unmasked, 2.2e-11 masked with
+  // They lie far from the observed frame (their emission is no larger than their peers'), so
+  // renormalising moves the posterior by at most about twice that in L1, a mean of values of
+  // size ≤ 1.5 by about 150·beam (the squared spreads and the offset by a small multiple of
+  // that); assuming the steps' errors only add up (the filter forgets, so they should not
+  // grow), 130 steps stay below about 2e4·beam: 2e-6 for a beam of 1e-10, 2e-2 for the
+  // default 1e-6. A heuristic bound, far above what is measured. Measured at 1e-10: 1.3e-12 unmasked, 2.2e-11 masked with
   // one tempo; 7.9e-13 and 2.3e-11 with the bank. At 1e-6 (the bank): 2.5e-8 and 4.7e-7.
   for (const PhaseMapper* m : {&beamed, &bank, &defaults}) {
     SCOPED_TRACE(label(*m));
