@@ -142,7 +142,9 @@ void BM_PhaseMapper_Step(benchmark::State& state) {
   std::snprintf(label, sizeof label, beam == 0.0 ? "exact" : "beam %g", beam);
   state.SetLabel(label);
 }
-BENCHMARK(BM_PhaseMapper_Step)->ArgsProduct({{24, 6}, {6, 0}});
+// The default beam's argument (6 for 1e-6), beside the exact filter's 0.
+BENCHMARK(BM_PhaseMapper_Step)
+    ->ArgsProduct({{24, 6}, {std::lround(-std::log10(duet::PhaseMapper::Params{}.beam)), 0}});
 
 void BM_PhaseMapper_Plain(benchmark::State& state) {
   const duet::Index p = state.range(0);

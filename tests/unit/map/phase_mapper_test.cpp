@@ -181,6 +181,13 @@ struct Reference {
       for (Index move = 0; move < moves.rows(); ++move)
         first(std::min(move, n - 1) + n * v) += moves(move, v) / static_cast<double>(tempos);
   }
+  // The user offset b per channel (0 without adaptation or before any frame with c = 0).
+  Vector offset() const {
+    Vector b = Vector::Zero(residual_sum.size());
+    for (Index c = 0; std::isfinite(prior) && c < b.size(); ++c)
+      if (observed_frames(c) + prior > 0.0) b(c) = residual_sum(c) / (observed_frames(c) + prior);
+    return b;
+  }
   // One step; `observed` weighs the channels (all zero: no emission at all).
   Trace step(const Vector& x, const Vector& observed) {
     const Index nv = transition.rows();
@@ -198,9 +205,7 @@ struct Reference {
       const Vector predicted =
           (lp.array() - peak).exp().matrix().reshaped(n, tempos).rowwise().sum();
       const double top = predicted.maxCoeff();
-      Index lo = 0, hi = n - 1;
-      while (lo < hi && !(predicted(lo) > 0.0)) ++lo;  // the predicted band
-      while (hi > lo && !(predicted(hi) > 0.0)) --hi;
+      Index lo = 0, hi = n - 1;  // states outside the predicted band hold 0: trimmed too
       while (lo < hi && !(predicted(lo) > beam * top)) ++lo;
       while (hi > lo && !(predicted(hi) > beam * top)) --hi;
       constexpr double none = -std::numeric_limits<double>::infinity();
@@ -209,9 +214,7 @@ struct Reference {
           for (Index v = 0; v < tempos; ++v) lp(s + n * v) = none;
     }
     const bool adapt = std::isfinite(prior);
-    Vector shifted = x;
-    for (Index c = 0; adapt && c < x.size(); ++c)
-      if (observed_frames(c) + prior > 0.0) shifted(c) -= residual_sum(c) / (observed_frames(c) + prior);
+    const Vector shifted = x - offset();
     for (Index s = 0; s < n; ++s) {
       double e = 0.0;  // the emission, shared by every tempo
       for (Index c = 0; c < x.size(); ++c)
@@ -235,9 +238,7 @@ struct Reference {
         }
     }
     Trace out;
-    out.offset = Vector::Zero(x.size());
-    for (Index c = 0; adapt && c < x.size(); ++c)
-      if (observed_frames(c) + prior > 0.0) out.offset(c) = residual_sum(c) / (observed_frames(c) + prior);
+    out.offset = offset();
     out.joint = pj;
     out.tempo = Vector::Constant(1, joint.colwise().sum().dot(tempo_values));
     out.probability = p;
