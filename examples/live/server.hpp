@@ -16,7 +16,11 @@
 //      truncated requests are dropped and counted (protocol.hpp: resynchronisation); several
 //      valid requests in one tick: the latest wins, the others are counted as superseded.
 //   3. if a valid request arrived since the last tick: one Session::step on the latest user
-//      frame and one reply echoing that request's sequence number and timestamp.
+//      frame and one reply echoing that request's sequence number and timestamp. A model
+//      that takes masks (Model::takes_masks, e.g. duet::PhaseMapper on duet::Identity) gets
+//      the masked step: a channel counts as observed if any request since the last step
+//      passed the gate for it, and the mapper ignores the others instead of reading their
+//      held values as fresh.
 //      Sends never block (MSG_DONTWAIT | MSG_NOSIGNAL): a reply that does not fit the
 //      socket's send buffer is dropped and counted; a reply that fits only partly is kept
 //      (one reply at most) and finished first on the next ticks while newer replies are
@@ -124,6 +128,8 @@ class Server {
                           "ServerParams::max_read_per_tick is ", params.max_read_per_tick,
                           " (expected at least ", request_bytes, ")");
     user_ = duet::Vector::Zero(model.user_dimension());
+    observed_ = duet::Vector::Zero(model.user_dimension());
+    seen_ = observed_;
     command_ = session_.last_output();
     reply_.resize(reply_bytes(static_cast<std::size_t>(command_.size())));
     reader_ = std::make_unique<RequestReader>();
@@ -196,7 +202,13 @@ class Server {
       if (client_ >= 0) read_client();
       if (client_ >= 0 && fresh_) {
         fresh_ = false;
-        const duet::StepResult r = session_.step(user_, command_);
+        duet::StepResult r;
+        if constexpr (takes_masks) {
+          r = session_.step(user_, observed_, command_);
+          observed_.setZero();
+        } else {
+          r = session_.step(user_, command_);
+        }
         steps_.fetch_add(1, std::memory_order_relaxed);
         send_reply(r.ok() ? ReplyStatus::Response : ReplyStatus::Held);
       }
@@ -225,6 +237,7 @@ class Server {
     reader_->clear();
     session_.reset();
     user_.setZero();
+    observed_.setZero();
     command_ = session_.last_output();
     fresh_ = false;
     pending_ = 0;
@@ -271,7 +284,12 @@ class Server {
       }
       packets_in_.fetch_add(1, std::memory_order_relaxed);
       if (fresh_) superseded_.fetch_add(1, std::memory_order_relaxed);
-      selection_.select(request_.packet, user_, params_.min_confidence);
+      if constexpr (takes_masks) {
+        selection_.select(request_.packet, user_, seen_, params_.min_confidence);
+        observed_ = observed_.cwiseMax(seen_);
+      } else {
+        selection_.select(request_.packet, user_, params_.min_confidence);
+      }
       header_.sequence = request_.sequence;
       header_.timestamp_ns = request_.timestamp_ns;
       fresh_ = true;
@@ -319,10 +337,13 @@ class Server {
     close_client(true);
   }
 
+  static constexpr bool takes_masks = requires { requires Model::takes_masks; };
+
   duet::KinectSelection selection_;
   ServerParams params_;
   duet::Session<Model> session_;
   duet::Vector user_, command_;
+  duet::Vector observed_, seen_;  // masked models: observed since the last step; this request's
   std::vector<std::uint8_t> reply_;
   std::size_t pending_ = 0;  // bytes of reply_ not yet sent
   std::unique_ptr<RequestReader> reader_;

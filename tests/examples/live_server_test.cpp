@@ -1,8 +1,13 @@
 // The live server (examples/live/server.hpp) against real loopback sockets: streaming,
-// disconnect and reconnect, malformed and truncated requests, a client that never reads.
+// disconnect and reconnect, malformed and truncated requests, a client that never reads, the
+// confidence mask of a model that takes masks.
 // No timings are asserted: every wait polls a count with a generous deadline.
 #include "live/model.hpp"
 #include "live/server.hpp"
+
+#include <duet/expand/linear_expander.hpp>
+#include <duet/map/phase_mapper.hpp>
+#include <duet/reduce/identity.hpp>
 
 #include <gtest/gtest.h>
 
@@ -12,6 +17,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <optional>
 #include <thread>
@@ -87,12 +93,16 @@ class Client {
       done += static_cast<std::size_t>(n);
     }
   }
-  std::array<std::uint8_t, duet_live::request_bytes> request(std::uint32_t seq, duet::Index t) {
-    duet::KinectPacket p;
-    selection_.pack(user_frames().col(t), p);
+  std::array<std::uint8_t, duet_live::request_bytes> request(std::uint32_t seq,
+                                                             const duet::KinectPacket& p) {
     std::array<std::uint8_t, duet_live::request_bytes> b;
     duet_live::encode_request(seq, 1000000ull + seq, p, b);
     return b;
+  }
+  std::array<std::uint8_t, duet_live::request_bytes> request(std::uint32_t seq, duet::Index t) {
+    duet::KinectPacket p;
+    selection_.pack(user_frames().col(t), p);
+    return request(seq, p);
   }
   void send_frame(std::uint32_t seq, duet::Index t) { send_bytes(request(seq, t)); }
 
@@ -322,6 +332,78 @@ TEST(LiveServer, AClientThatNeverReadsNeverBlocksTheLoop) {
   const std::optional<Reply> probe = c.read_reply();
   ASSERT_TRUE(probe.has_value());
   EXPECT_EQ(probe->header.sequence, seq);
+}
+
+// A model that takes masks: the template HMM on the user's joint angles, learned from three
+// takes of the arm-mirroring demonstration.
+using PhaseModel =
+    duet::InteractionModel<duet::Identity, duet::PhaseMapper, duet::LinearExpander>;
+static_assert(PhaseModel::takes_masks);
+
+const PhaseModel& phase_model() {
+  static const PhaseModel m = [] {
+    PhaseModel learned{duet::Identity{}, duet::PhaseMapper{}, duet::LinearExpander{}};
+    const std::vector<duet::Demonstration> takes{duet::arm_mirroring({.seed = 7}),
+                                                 duet::arm_mirroring({.seed = 8}),
+                                                 duet::arm_mirroring({.seed = 9})};
+    learned.learn(takes);
+    return learned;
+  }();
+  return m;
+}
+
+// Frame t as a packet; with `occluded`, the joints of channels 3 to 8 at confidence 0 and
+// their values far from any pose (a tracker's guess for a hidden arm).
+duet::KinectPacket packet(duet::Index t, bool occluded) {
+  const duet::KinectSelection s = duet_live::arm_mirroring_selection();
+  duet::KinectPacket p;
+  s.pack(user_frames().col(t), p);
+  if (occluded)
+    for (const duet::KinectChannel& c : s.channels())
+      if (c.channel >= 3 && c.channel <= 8) {
+        p.joints[c.joint].confidence = 0.0f;
+        p.joints[c.joint].set(c.component, 2.5f);
+      }
+  return p;
+}
+
+TEST(LiveServer, AModelThatTakesMasksGetsTheConfidenceMask) {
+  Server<PhaseModel> server(phase_model(), duet_live::arm_mirroring_selection(), params());
+  Client c(server.port());
+  ASSERT_TRUE(c.connected());
+  const duet::KinectSelection s = duet_live::arm_mirroring_selection();
+  const duet::Index q = phase_model().responder_dimension();
+  // What a session answers with the selection's mask, and without it (the held values read as
+  // fresh ones), to frames 0, 6, 12, ... with every third one occluded.
+  auto masked = phase_model().session(), unmasked = phase_model().session();
+  duet::Vector user = duet::Vector::Zero(24), observed(24), held = user, a(q), b(q);
+  double apart = 0.0;
+  for (std::uint32_t i = 0; i < 40; ++i) {
+    const duet::KinectPacket p = packet(6 * i, i % 3 == 1);
+    s.select(p, user, observed, 0.5f);
+    masked.step(user, observed, a);
+    s.select(p, held, 0.5f);
+    unmasked.step(held, b);
+    apart = std::max(apart, (a - b).cwiseAbs().maxCoeff());
+    c.send_bytes(c.request(i, p));
+    expect_reply(c.read_reply(), i, a);
+  }
+  EXPECT_GT(apart, 1e-6);  // the mask changes the answers: the check above has teeth
+
+  // Two requests in one tick, the second occluded: the step sees the channels the first one
+  // observed as observed, at the values it sent.
+  const duet::KinectPacket first = packet(100, false), second = packet(106, true);
+  std::vector<std::uint8_t> both;
+  const auto r1 = c.request(40, first), r2 = c.request(41, second);
+  both.insert(both.end(), r1.begin(), r1.end());
+  both.insert(both.end(), r2.begin(), r2.end());
+  s.select(first, user, observed, 0.5f);
+  s.select(second, user, observed, 0.5f);
+  masked.step(user, duet::Vector::Ones(24), a);
+  c.send_bytes(both);
+  expect_reply(c.read_reply(), 41, a);
+  ASSERT_TRUE(eventually([&] { return server.counters().replies_sent == 41; }));
+  EXPECT_EQ(server.counters().superseded, 1u);  // both arrived in one tick
 }
 
 TEST(LiveServer, BadSettingsAndABusyPortAreErrors) {
