@@ -14,13 +14,14 @@
 //      gate (joints below ServerParams::min_confidence hold their previous value; channels
 //      never observed are 0, the upright pose of duet::kinect_joint_map()). Malformed and
 //      truncated requests are dropped and counted (protocol.hpp: resynchronisation); several
-//      valid requests in one tick: the latest wins, the others are counted as superseded.
+//      valid requests in one tick update the frame in turn (each channel keeps the value of
+//      the latest request that observed it), and all but the latest count as superseded.
 //   3. if a valid request arrived since the last tick: one Session::step on the latest user
 //      frame and one reply echoing that request's sequence number and timestamp. A model
 //      that takes masks (Model::takes_masks, e.g. duet::PhaseMapper on duet::Identity) gets
 //      the masked step: a channel counts as observed if any request since the last step
-//      passed the gate for it, and the mapper ignores the others instead of reading their
-//      held values as fresh.
+//      passed the gate for it, and the mapper leaves the others out of its emissions instead
+//      of reading their held values as fresh (the session's filters still see held values).
 //      Sends never block (MSG_DONTWAIT | MSG_NOSIGNAL): a reply that does not fit the
 //      socket's send buffer is dropped and counted; a reply that fits only partly is kept
 //      (one reply at most) and finished first on the next ticks while newer replies are
@@ -253,6 +254,7 @@ class Server {
     }
     reader_->clear();
     fresh_ = false;
+    observed_.setZero();
     pending_ = 0;
   }
 
@@ -343,7 +345,9 @@ class Server {
   ServerParams params_;
   duet::Session<Model> session_;
   duet::Vector user_, command_;
-  duet::Vector observed_, seen_;  // masked models: observed since the last step; this request's
+  // Masked models: observed_ marks the channels any request since the last step observed;
+  // seen_ is scratch for the latest request's mask.
+  duet::Vector observed_, seen_;
   std::vector<std::uint8_t> reply_;
   std::size_t pending_ = 0;  // bytes of reply_ not yet sent
   std::unique_ptr<RequestReader> reader_;

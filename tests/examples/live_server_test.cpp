@@ -19,7 +19,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <initializer_list>
 #include <optional>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -352,18 +354,18 @@ const PhaseModel& phase_model() {
   return m;
 }
 
-// Frame t as a packet; with `occluded`, the joints of channels 3 to 8 at confidence 0 and
-// their values far from any pose (a tracker's guess for a hidden arm).
-duet::KinectPacket packet(duet::Index t, bool occluded) {
+// Frame t as a packet, the `hidden` joints at confidence 0 with their values far from any
+// pose (a tracker's guess for an occluded limb).
+duet::KinectPacket packet(duet::Index t, std::initializer_list<std::string_view> hidden = {}) {
   const duet::KinectSelection s = duet_live::arm_mirroring_selection();
   duet::KinectPacket p;
   s.pack(user_frames().col(t), p);
-  if (occluded)
+  for (const std::string_view name : hidden) {
+    const std::size_t joint = duet::kinect_joint_index(name).value();
+    p.joints[joint].confidence = 0.0f;
     for (const duet::KinectChannel& c : s.channels())
-      if (c.channel >= 3 && c.channel <= 8) {
-        p.joints[c.joint].confidence = 0.0f;
-        p.joints[c.joint].set(c.component, 2.5f);
-      }
+      if (c.joint == joint) p.joints[joint].set(c.component, 2.5f);
+  }
   return p;
 }
 
@@ -374,12 +376,13 @@ TEST(LiveServer, AModelThatTakesMasksGetsTheConfidenceMask) {
   const duet::KinectSelection s = duet_live::arm_mirroring_selection();
   const duet::Index q = phase_model().responder_dimension();
   // What a session answers with the selection's mask, and without it (the held values read as
-  // fresh ones), to frames 0, 6, 12, ... with every third one occluded.
+  // fresh ones), to frames 0, 6, 12, ... with the left arm occluded in every third one.
   auto masked = phase_model().session(), unmasked = phase_model().session();
   duet::Vector user = duet::Vector::Zero(24), observed(24), held = user, a(q), b(q);
   double apart = 0.0;
   for (std::uint32_t i = 0; i < 40; ++i) {
-    const duet::KinectPacket p = packet(6 * i, i % 3 == 1);
+    const duet::KinectPacket p =
+        i % 3 == 1 ? packet(6 * i, {"l_shoulder", "l_elbow", "l_wrist"}) : packet(6 * i);
     s.select(p, user, observed, 0.5f);
     masked.step(user, observed, a);
     s.select(p, held, 0.5f);
@@ -390,16 +393,23 @@ TEST(LiveServer, AModelThatTakesMasksGetsTheConfidenceMask) {
   }
   EXPECT_GT(apart, 1e-6);  // the mask changes the answers: the check above has teeth
 
-  // Two requests in one tick, the second occluded: the step sees the channels the first one
-  // observed as observed, at the values it sent.
-  const duet::KinectPacket first = packet(100, false), second = packet(106, true);
+  // Two requests in one tick, the first with the right arm and the head occluded, the second
+  // with the left arm and the head: the step sees each arm as observed, at the values of the
+  // request that observed it, and the head as unobserved. (Both go out in one send() of 832
+  // bytes, which the loopback delivers, and the server reads, at once: the same tick.)
+  const duet::KinectPacket first = packet(100, {"r_shoulder", "r_elbow", "r_wrist", "head"});
+  const duet::KinectPacket second = packet(106, {"l_shoulder", "l_elbow", "l_wrist", "head"});
   std::vector<std::uint8_t> both;
   const auto r1 = c.request(40, first), r2 = c.request(41, second);
   both.insert(both.end(), r1.begin(), r1.end());
   both.insert(both.end(), r2.begin(), r2.end());
-  s.select(first, user, observed, 0.5f);
-  s.select(second, user, observed, 0.5f);
-  masked.step(user, duet::Vector::Ones(24), a);
+  duet::Vector first_mask(24), second_mask(24);
+  s.select(first, user, first_mask, 0.5f);
+  s.select(second, user, second_mask, 0.5f);
+  auto latest = masked;  // the same stream, given only the latest request's mask
+  latest.step(user, second_mask, b);
+  masked.step(user, first_mask.cwiseMax(second_mask), a);
+  EXPECT_GT((a - b).cwiseAbs().maxCoeff(), 1e-6);  // the merged mask matters here
   c.send_bytes(both);
   expect_reply(c.read_reply(), 41, a);
   ASSERT_TRUE(eventually([&] { return server.counters().replies_sent == 41; }));
