@@ -77,6 +77,24 @@ inline void require_recording(const Recording& r, const char* where, const char*
           " channels (expected a multiple of 3)");
 }
 
+/// The frames resampled to `count` (≥ 1) frames by linear interpolation between the T ≥ 1
+/// source frames: frame t sits at (T − 1)·t/(count − 1), evaluated in that order, so the
+/// first and last frames are kept; count 1 gives the first frame.
+inline Matrix interpolate_frames(FramesIn frames, Index count) {
+  const Index source = frames.cols();
+  const double span = static_cast<double>(source - 1);
+  Matrix out(frames.rows(), count);
+  for (Index t = 0; t < count; ++t) {
+    const double position =
+        count == 1 ? 0.0 : span * static_cast<double>(t) / static_cast<double>(count - 1);
+    const Index left = std::min<Index>(static_cast<Index>(position), source - 1);
+    const Index right = std::min<Index>(left + 1, source - 1);
+    const double fraction = position - static_cast<double>(left);
+    out.col(t) = (1.0 - fraction) * frames.col(left) + fraction * frames.col(right);
+  }
+  return out;
+}
+
 }  // namespace detail
 
 /// @brief Checks demonstrations before learning and throws on the first problem found.
@@ -123,20 +141,10 @@ inline Recording retime(const Recording& recording, double speed) {
   detail::require(std::isfinite(speed) && speed > 0.0, where, "speed is ", speed,
                   " (expected a positive factor)");
   detail::require(recording.size() > 0, where, "recording is empty (expected frames)");
-  const Index source = recording.size();
-  const double span = static_cast<double>(source - 1);
+  const double span = static_cast<double>(recording.size() - 1);
   const Index frames = std::max<Index>(1, static_cast<Index>(std::lround(span / speed)) + 1);
   Recording out = recording;
-  out.frames.resize(recording.dimension(), frames);
-  for (Index t = 0; t < frames; ++t) {
-    const double position =
-        frames == 1 ? 0.0 : span * static_cast<double>(t) / static_cast<double>(frames - 1);
-    const Index left = std::min<Index>(static_cast<Index>(position), source - 1);
-    const Index right = std::min<Index>(left + 1, source - 1);
-    const double fraction = position - static_cast<double>(left);
-    out.frames.col(t) = (1.0 - fraction) * recording.frames.col(left) +
-                        fraction * recording.frames.col(right);
-  }
+  out.frames = detail::interpolate_frames(recording.frames, frames);
   return out;
 }
 

@@ -6,6 +6,7 @@
 
 #include <duet/core/detail/archive.hpp>
 #include <duet/core/error.hpp>
+#include <duet/core/recording.hpp>
 #include <duet/core/types.hpp>
 #include <duet/map/detail/sequences.hpp>
 
@@ -244,23 +245,14 @@ class Template {
   /// @endcond
 
  private:
-  // The frames resampled to max(1, round(resolution · T)) by linear interpolation; frame i
-  // sits at i·(T − 1)/(m − 1), so the first and last frames are kept and resolution 1 copies.
+  // The frames resampled to max(1, round(resolution · T)) by linear interpolation (the first
+  // and last frames kept); resolution 1 copies.
   static Matrix resampled(const Matrix& frames, double resolution) {
     const Index n = frames.cols();
     const Index m = std::clamp<Index>(
         static_cast<Index>(std::lround(resolution * static_cast<double>(n))), 1, n);
     if (m == n) return frames;
-    if (m == 1) return frames.col(0);
-    Matrix out(frames.rows(), m);
-    const double step = static_cast<double>(n - 1) / static_cast<double>(m - 1);
-    for (Index i = 0; i < m; ++i) {
-      const double at = static_cast<double>(i) * step;
-      const Index low = std::min(static_cast<Index>(at), n - 2);
-      const double f = at - static_cast<double>(low);
-      out.col(i) = (1.0 - f) * frames.col(low) + f * frames.col(low + 1);
-    }
-    return out;
+    return detail::interpolate_frames(frames, m);
   }
 
   // New template frames: the mean of the sequence frames aligned to each.

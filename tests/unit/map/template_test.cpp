@@ -345,14 +345,11 @@ TEST(TemplateTest, WithoutRoundsIsTheMeanOfTheFramesAlignedToTheResampledMedoid)
       user.col(s) /= count(s);
       responder.col(s) /= count(s);
     }
-    // Sums of at most a few dozen frames of size ≤ 4 (responder), added in the same order;
-    // only the resampling's positions may round differently (i·((T − 1)/(m − 1)) against
-    // (i·(T − 1))/(m − 1), 1 ulp), which could only matter through a near-tie in dtw: 1e-12.
-    // Measured: the means agree bit for bit at all three resolutions, the cost to the last
-    // bits at 0.5 (the start frames differ by an ulp there).
-    EXPECT_MATRIX_NEAR(t.user_mean(), user, 0.0, 1e-12);
-    EXPECT_MATRIX_NEAR(t.responder_mean(), responder, 0.0, 1e-12);
-    EXPECT_NEAR(t.cost(), cost, 1e-12 * cost);
+    // The same sums in the same order from the same start frames (the resampling evaluates
+    // (T − 1)·i/(m − 1) as the oracle does): equal bit for bit.
+    EXPECT_MATRIX_NEAR(t.user_mean(), user, 0.0, 0.0);
+    EXPECT_MATRIX_NEAR(t.responder_mean(), responder, 0.0, 0.0);
+    EXPECT_EQ(t.cost(), cost);
     EXPECT_EQ(t.iterations(), 0);
     // Not trivially the start itself: the other copies' frames, warped onto it, move it.
     EXPECT_GT((t.user_mean() - start).cwiseAbs().maxCoeff(), 1e-3);
