@@ -142,9 +142,19 @@ void BM_PhaseMapper_Step(benchmark::State& state) {
   std::snprintf(label, sizeof label, beam == 0.0 ? "exact" : "beam %g", beam);
   state.SetLabel(label);
 }
-// The default beam's argument (6 for 1e-6), beside the exact filter's 0.
-BENCHMARK(BM_PhaseMapper_Step)
-    ->ArgsProduct({{24, 6}, {std::lround(-std::log10(duet::PhaseMapper::Params{}.beam)), 0}});
+// The default beam's argument: its exponent (6 for 1e-6), which names it only while the
+// default is a power of ten; otherwise the benchmarks stop here rather than time another beam.
+long default_beam_exponent() {
+  const double beam = duet::PhaseMapper::Params{}.beam;
+  const long exponent = std::lround(-std::log10(beam));
+  if (std::abs(std::pow(10.0, -static_cast<double>(exponent)) - beam) > 1e-9 * beam) {
+    std::fprintf(stderr, "phase_bench: the default beam %g is not a power of ten\n", beam);
+    std::abort();
+  }
+  return exponent;
+}
+// The default beam beside the exact filter's 0.
+BENCHMARK(BM_PhaseMapper_Step)->ArgsProduct({{24, 6}, {default_beam_exponent(), 0}});
 
 void BM_PhaseMapper_Plain(benchmark::State& state) {
   const duet::Index p = state.range(0);

@@ -98,7 +98,7 @@ target_link_libraries(duet_phase_realtime_tests PRIVATE duet::duet duet_warnings
 gtest_discover_tests(duet_phase_realtime_tests TEST_PREFIX "phase_realtime." DISCOVERY_TIMEOUT 60)
 
 # The live server against real loopback sockets (examples/live/): disconnects, malformed and
-# truncated packets, a client that never reads.
+# truncated packets, a client that never reads, the confidence mask of a model that takes masks.
 if(TARGET duet_live)
   add_executable(duet_live_tests examples/live_server_test.cpp)
   target_include_directories(duet_live_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")

@@ -245,8 +245,8 @@ class Template {
   /// @endcond
 
  private:
-  // The frames resampled to max(1, round(resolution · T)) by linear interpolation (the first
-  // and last frames kept); resolution 1 copies.
+  // The frames resampled to clamp(round(resolution · T), 1, T) by linear interpolation (the
+  // first and last frames kept); resolution 1 copies.
   static Matrix resampled(const Matrix& frames, double resolution) {
     const Index n = frames.cols();
     const Index m = std::clamp<Index>(

@@ -184,7 +184,8 @@ struct Reference {
   // The user offset b per channel (0 without adaptation or before any frame with c = 0).
   Vector offset() const {
     Vector b = Vector::Zero(residual_sum.size());
-    for (Index c = 0; std::isfinite(prior) && c < b.size(); ++c)
+    if (!std::isfinite(prior)) return b;
+    for (Index c = 0; c < b.size(); ++c)
       if (observed_frames(c) + prior > 0.0) b(c) = residual_sum(c) / (observed_frames(c) + prior);
     return b;
   }
