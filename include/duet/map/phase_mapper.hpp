@@ -488,20 +488,21 @@ class PhaseMapper {
               other * s.probability.segment(s.first, from_width);
         source = &s.mixed;
       }
-      // One vectorised pass per move, the largest first (so each state adds its sources in
-      // the order of the states they come from); moves past the last state land on it.
+      // One pass per move, the largest first (so each state adds its sources in the order of
+      // the states they come from); moves past the last state land on it. Plain loops on the
+      // columns' data: at bands of a few dozen states Eigen's segment expressions cost more.
       for (Index v = 0; v < tempos; ++v) {
-        auto moves = tempo_moves_.col(v);
-        auto predicted = s.predicted_joint.col(v);
-        auto from = source->col(v);
-        predicted.segment(first, last - first + 1).setZero();
+        const double* moves = tempo_moves_.col(v).data();
+        double* predicted = s.predicted_joint.col(v).data();
+        const double* from = source->col(v).data();
+        for (Index i = first; i <= last; ++i) predicted[i] = 0.0;
         for (Index m = tempo_reach_[static_cast<std::size_t>(v)]; m >= 0; --m) {
           const Index top = std::min(s.last, n - 1 - m);
-          if (top >= s.first)
-            predicted.segment(s.first + m, top - s.first + 1) +=
-                moves(m) * from.segment(s.first, top - s.first + 1);
+          const double mv = moves[m];
+          double* out = predicted + m;
+          for (Index i = s.first; i <= top; ++i) out[i] += mv * from[i];
           for (Index i = std::max(s.first, n - m); i <= s.last; ++i)
-            predicted(n - 1) += from(i) * moves(m);
+            predicted[n - 1] += from[i] * mv;
         }
       }
     }
@@ -572,10 +573,12 @@ class PhaseMapper {
       s.tempo = params_.tempos[0];
     } else {
       double tempo = 0.0;
+      // P(s, v) = predicted(s, v)·le(s)/total: the factor once per state, 0 where P(s) was
+      // flushed to 0 above.
+      for (Index j = 0; j < width; ++j) le(j) = post(j) == 0.0 ? 0.0 : le(j) / total;
       for (Index v = 0; v < tempos; ++v) {
         auto joint = s.joint.col(v).segment(first, width);
-        joint = s.predicted_joint.col(v).segment(first, width).cwiseProduct(le) / total;
-        for (Index j = 0; j < width; ++j) joint(j) = post(j) == 0.0 ? 0.0 : joint(j);
+        joint = s.predicted_joint.col(v).segment(first, width).cwiseProduct(le);
         tempo += params_.tempos[static_cast<std::size_t>(v)] * joint.sum();
       }
       s.tempo = tempo;
