@@ -499,8 +499,7 @@ class PhaseMapper {
         for (Index m = tempo_reach_[static_cast<std::size_t>(v)]; m >= 0; --m) {
           const Index top = std::min(s.last, n - 1 - m);
           const double mv = moves[m];
-          double* out = predicted + m;
-          for (Index i = s.first; i <= top; ++i) out[i] += mv * from[i];
+          for (Index i = s.first; i <= top; ++i) predicted[i + m] += mv * from[i];
           for (Index i = std::max(s.first, n - m); i <= s.last; ++i)
             predicted[n - 1] += from[i] * mv;
         }
@@ -573,12 +572,12 @@ class PhaseMapper {
       s.tempo = params_.tempos[0];
     } else {
       double tempo = 0.0;
-      // P(s, v) = predicted(s, v)·le(s)/total: the factor once per state, 0 where P(s) was
-      // flushed to 0 above.
-      for (Index j = 0; j < width; ++j) le(j) = post(j) == 0.0 ? 0.0 : le(j) / total;
+      // P(s, v) = predicted(s, v)·le(s)/total, 0 where P(s) was flushed to 0 above (le zeroed
+      // there once, not per tempo; the division stays last, as total may be subnormal).
+      for (Index j = 0; j < width; ++j) le(j) = post(j) == 0.0 ? 0.0 : le(j);
       for (Index v = 0; v < tempos; ++v) {
         auto joint = s.joint.col(v).segment(first, width);
-        joint = s.predicted_joint.col(v).segment(first, width).cwiseProduct(le);
+        joint = s.predicted_joint.col(v).segment(first, width).cwiseProduct(le) / total;
         tempo += params_.tempos[static_cast<std::size_t>(v)] * joint.sum();
       }
       s.tempo = tempo;
