@@ -565,16 +565,16 @@ class PhaseMapper {
       total = post.sum();
     }
     post /= total;
-    // Probabilities below 1e-300 would turn subnormal in the next products: make them 0.
-    for (Index j = 0; j < width; ++j) post(j) = post(j) < 1e-300 ? 0.0 : post(j);
+    // Probabilities below 1e-300 would turn subnormal in the next products: make them 0, and
+    // their emission factor too, so the joint P(s, v) below is 0 there at every tempo.
+    for (Index j = 0; j < width; ++j)
+      if (post(j) < 1e-300) post(j) = le(j) = 0.0;
     if (tempos == 1) {
       s.joint.col(0).segment(first, width) = post;
       s.tempo = params_.tempos[0];
     } else {
       double tempo = 0.0;
-      // P(s, v) = predicted(s, v)·le(s)/total, 0 where P(s) was flushed to 0 above (le zeroed
-      // there once, not per tempo; the division stays last, as total may be subnormal).
-      for (Index j = 0; j < width; ++j) le(j) = post(j) == 0.0 ? 0.0 : le(j);
+      // P(s, v) = predicted(s, v)·le(s)/total (the division last: total may be subnormal).
       for (Index v = 0; v < tempos; ++v) {
         auto joint = s.joint.col(v).segment(first, width);
         joint = s.predicted_joint.col(v).segment(first, width).cwiseProduct(le) / total;
