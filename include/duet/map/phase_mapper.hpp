@@ -489,8 +489,9 @@ class PhaseMapper {
         source = &s.mixed;
       }
       // One pass per move, the largest first (so each state adds its sources in the order of
-      // the states they come from); moves past the last state land on it. Plain loops on the
-      // columns' data: at bands of a few dozen states Eigen's segment expressions cost more.
+      // the states they come from); moves past the last state land on it. Each pass is an axpy
+      // on Maps of the columns' data, which Eigen vectorises (g++ 12 leaves the plain loop
+      // scalar at -O2) and which cost less to form than segments of the columns.
       for (Index v = 0; v < tempos; ++v) {
         const double* moves = tempo_moves_.col(v).data();
         double* predicted = s.predicted_joint.col(v).data();
@@ -499,7 +500,9 @@ class PhaseMapper {
         for (Index m = tempo_reach_[static_cast<std::size_t>(v)]; m >= 0; --m) {
           const Index top = std::min(s.last, n - 1 - m);
           const double mv = moves[m];
-          for (Index i = s.first; i <= top; ++i) predicted[i + m] += mv * from[i];
+          if (top >= s.first)
+            Eigen::Map<Vector>(predicted + s.first + m, top - s.first + 1) +=
+                mv * Eigen::Map<const Vector>(from + s.first, top - s.first + 1);
           for (Index i = std::max(s.first, n - m); i <= s.last; ++i)
             predicted[n - 1] += from[i] * mv;
         }
