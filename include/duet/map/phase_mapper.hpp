@@ -53,7 +53,7 @@ namespace duet {
 /// changes with probability Params::tempo_switch, to any other tempo alike. The phase's
 /// posterior sums over the tempos; State::tempo is the posterior-mean tempo (1 before the
 /// first step). With the single tempo 1 this is the plain template HMM; the default bank
-/// tracks 0.3× to 3× the demonstrations' tempo.
+/// tracks 0.3× to 3.6× the demonstrations' tempo.
 ///
 /// Partial observation: step(state, x, observed, y) uses only the channels with a nonzero
 /// entry in `observed`; with nothing observed the phase moves by the transitions alone.
@@ -103,7 +103,7 @@ class PhaseMapper {
     double emission_scale = 0.03;    ///< multiplies the emission log-density, > 0
     double beam = 1e-6;              ///< relative pruning threshold, in [0, 1); 0 = exact
     /// the tempos tracked, each in (0, 100], distinct ({1}: the plain template HMM)
-    std::vector<double> tempos = {0.3, 0.5, 0.7, 1.0, 1.4, 2.0, 3.0};
+    std::vector<double> tempos = {0.3, 0.5, 0.75, 1.0, 1.6, 2.4, 3.6};
     double tempo_switch = 0.01;  ///< per-frame probability of changing tempo, in [0, 1)
     /// the nearest training frames' share of the output, in [0, 1] (0: the template HMM alone)
     double nearest_weight = 0.0;

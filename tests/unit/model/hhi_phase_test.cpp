@@ -121,16 +121,14 @@ TEST(HhiPhaseTest, ThePhaseIsMonotoneAndReachesTheEndOnEveryDemonstration) {
       }
     }
   EXPECT_EQ(recordings, 72);
-  // Not every one: measured 66 of 72 with the defaults. Two of the misses are the truncated
-  // shaking/pair_0_rec_1, 44 frames, which ends early for real. One waving take outruns the
-  // filter at its fast end. In one rocket take the user waits 130 frames, then does the rest
-  // at about six times the demonstrations' tempo, beyond the bank's 3×; and one rocket
-  // recording (both directions) stops short of the template's end itself: its own alignment
-  // is at 0.88 and 0.89 one frame before its end (see the phase page). The issue asks for all
-  // 72: a miss, reported in its closing note; this bound keeps the measured state from getting
-  // worse.
+  // Not every one: measured 68 of 72 with the defaults. The misses are two recordings, each
+  // seen from either person, that stop short of the template's end themselves: the truncated
+  // shaking/pair_0_rec_1 (44 frames), and one rocket recording whose own alignment is at 0.88
+  // and 0.89 one frame before its end (see the phase page; the former tempo bank, up to 3×,
+  // reached 66). The issue asks for all 72: a miss, reported in its closing note; this bound
+  // keeps the measured state from getting worse.
   RecordProperty("reached_the_end", reached);
-  EXPECT_GE(reached, 63);
+  EXPECT_GE(reached, 67);
 }
 
 }  // namespace

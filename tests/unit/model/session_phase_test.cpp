@@ -312,7 +312,7 @@ TEST(SessionPhaseTest, PhaseMapperReportsThePhase) {
   EXPECT_LT(back, 1.0 / 239.0);
   // The template has half a take's length (120 states, the default resolution 0.5): the
   // learned take starts within the first state and ends within the last two (measured:
-  // 0.0051 and 0.986; one state is 1/119 = 0.0084).
+  // 0.0058 and 0.986; one state is 1/119 = 0.0084).
   EXPECT_LT(first, 1.0 / 119.0);
   EXPECT_GT(last, 1.0 - 2.0 / 119.0);
   // Invalid frames have no phase.
