@@ -56,7 +56,9 @@ namespace duet {
 /// tracks 0.3× to 3.6× the demonstrations' tempo.
 ///
 /// Partial observation: step(state, x, observed, y) uses only the channels with a nonzero
-/// entry in `observed`; with nothing observed the phase moves by the transitions alone.
+/// entry in `observed` and a finite value; with nothing observed the phase moves by the
+/// transitions alone. The unmasked step(state, x, y) counts a NaN or infinite value as
+/// unobserved too.
 ///
 /// The user's offset: a person the model has not seen holds every pose a little differently
 /// (longer arms, another stance), which pulls the filter toward whichever template frames sit
@@ -65,13 +67,12 @@ namespace duet {
 /// x − Σₛ P(s)·μ(s) (the observed frame less the posterior-mean template frame) shrunk toward
 /// 0 by c frames of prior: after n observed frames of a channel, b = (Σ residuals)/(n + c).
 /// Each step weighs its emissions (and seeks its nearest neighbours) with x − b, then adds its
-/// residual to b. Unobserved channels neither use nor update theirs; nor does a non-finite
-/// value (with which the unmasked step ignores that frame's emissions). State::user_offset
-/// holds b; a reset clears it. c = ∞ never adapts (b stays 0: the plain template HMM). The
-/// default of 100 frames lets b grow slowly, so the motion itself is not absorbed into it; on
-/// the HHI recordings it lowers the error on people the model has not seen, and
-/// compare_mappers' inner leave-one-pair-out folds choose a finite prior over ∞ for every
-/// held-out pair (see @ref page_phase). (This is the user's offset, not the responder's
+/// residual to b. Unobserved channels (a non-finite value among them) neither use nor update
+/// theirs. State::user_offset holds b; a reset clears it. c = ∞ never adapts (b stays 0: the
+/// plain template HMM). The default of 100 frames lets b grow slowly, so the motion itself is
+/// not absorbed into it; on the HHI recordings it lowers the error on people the model has
+/// not seen, and compare_mappers' inner leave-one-pair-out folds choose a finite prior over ∞
+/// for every held-out pair (see @ref page_phase). (This is the user's offset, not the responder's
 /// start-pose offset of duet::StartBlend::Offset.)
 ///
 /// Nearest neighbours: with Params::nearest_weight w > 0, fit() also keeps every training
@@ -255,13 +256,17 @@ class PhaseMapper {
   }
 
   /// @brief One forward-filter step on a fully observed frame.
+  ///
+  /// A NaN or infinite value counts as unobserved: the step is then the masked step with
+  /// those channels hidden.
   /// @param s the state
   /// @param x the user's features (input_dimension() values)
   /// @param y the responder output to write (output_dimension() values)
   /// @rtsafe
   void step(State& s, FrameIn x, FrameOut y) const noexcept {
     s.weight.setOnes();
-    update(s, x, y);
+    if (x.allFinite()) return update(s, x, y);
+    step(s, x, s.weight, y);  // all ones: the masked step hides just the non-finite values
   }
 
   /// @brief One forward-filter step using only the observed channels.

@@ -384,7 +384,7 @@ TEST(PhaseMapperTest, TheDefaultBeamStaysCloseToTheExactFilter) {
   // that); assuming the steps' errors only add up (the filter forgets, so they should not
   // grow), 130 steps stay below about 2e4·beam: 2e-6 for a beam of 1e-10, 2e-2 for the
   // default 1e-6. A heuristic bound, far above what is measured. Measured at 1e-10: 1.3e-12 unmasked, 2.2e-11 masked with
-  // one tempo; 7.9e-13 and 2.3e-11 with the bank. At 1e-6 (the bank): 2.5e-8 and 4.7e-7.
+  // one tempo; 6.0e-13 and 1.7e-11 with the bank. At 1e-6 (the bank): 2.4e-8 and 9.6e-7.
   for (const PhaseMapper* m : {&beamed, &bank, &defaults}) {
     SCOPED_TRACE(label(*m));
     const double bound = 2e4 * m->params().beam;
@@ -522,7 +522,7 @@ TEST(PhaseMapperTest, ThePhaseAdvancesThroughATrainingTake) {
     EXPECT_LE(r.phase(0), 0.05) << "take " << k;
     EXPECT_GE(r.phase(n - 1), 0.95) << "take " << k;
     // And answers the responder within the noise and the template's blur: measured RMS
-    // ≤ 0.0270 (default tempo bank) against the take's own responder (noise 0.02 per
+    // ≤ 0.0271 (default tempo bank) against the take's own responder (noise 0.02 per
     // channel), bound 0.06.
     const double rms = std::sqrt((r.y - d.responders[k]).squaredNorm() / static_cast<double>(2 * n));
     EXPECT_LT(rms, 0.06) << "take " << k;
@@ -567,8 +567,8 @@ TEST(PhaseMapperTest, TheOffsetFollowsAShiftedUser) {
   const Trace adapted = run(adapting, s, shifted);
   // After n frames the estimate would be n/(n + 20) of the shift if every residual were the
   // shift; but a shift along channel 2 (2u − 1) looks like a phase lag, and the filter
-  // explains part of it so: measured 0.68 and 0.78 of that on the shifted channels,
-  // 0.0007 on the other. Bounds: at least half, at most 1.1, and 0.05.
+  // explains part of it so: measured 0.67 and 0.78 of that on the shifted channels,
+  // 0.0017 on the other. Bounds: at least half, at most 1.1, and 0.05.
   const Vector want = shift * (static_cast<double>(n) / static_cast<double>(n + 20));
   for (Index c : {Index{0}, Index{2}}) {
     EXPECT_GE(s.user_offset(c) / want(c), 0.5) << "channel " << c;
@@ -576,8 +576,8 @@ TEST(PhaseMapperTest, TheOffsetFollowsAShiftedUser) {
   }
   EXPECT_LT(std::abs(s.user_offset(1)), 0.05);
   EXPECT_EQ(s.user_offset_count, Vector::Constant(3, static_cast<double>(n)));
-  // And it answers the responder better than the plain filter: measured RMS 0.060 against
-  // 0.090 (0.67×). Bound 0.8×.
+  // And it answers the responder better than the plain filter: measured RMS 0.061 against
+  // 0.090 (0.68×). Bound 0.8×.
   const double with = rms(adapted), without = rms(run(plain, shifted));
   EXPECT_LT(with, 0.8 * without);
   // Under a mask each channel counts and updates only its observed frames: channel 1 hidden
@@ -590,7 +590,7 @@ TEST(PhaseMapperTest, TheOffsetFollowsAShiftedUser) {
   const Vector counts = mask.rowwise().sum();
   EXPECT_EQ(m.user_offset_count, counts);
   // With channel 1 hidden the phase is less sure, and more of the shift goes into the phase:
-  // measured 0.51 and 0.50 of n_c/(n_c + 20) of the shift; bounds 0.35 and 1.1.
+  // measured 0.51 and 0.49 of n_c/(n_c + 20) of the shift; bounds 0.35 and 1.1.
   const Vector masked_want = shift.array() * counts.array() / (counts.array() + 20.0);
   for (Index c : {Index{0}, Index{2}}) {
     EXPECT_GE(m.user_offset(c) / masked_want(c), 0.35) << "channel " << c;
@@ -602,13 +602,13 @@ TEST(PhaseMapperTest, TheOffsetFollowsAShiftedUser) {
   EXPECT_EQ(m.user_offset_count.cwiseAbs().maxCoeff(), 0.0);
 }
 
-TEST(PhaseMapperTest, ANonFiniteFrameLeavesTheOffsetAlone) {
+TEST(PhaseMapperTest, ANonFiniteValueCountsAsUnobserved) {
   const Demos d;
   const PhaseMapper m = fitted({}, d);
   const Matrix& x = d.held_out.user;
-  // Frame 40 holds NaN in channel 0 and +inf in channel 2, given to the unmasked step: that
-  // step ignores its emissions, and the offset skips those two channels there (channel 1
-  // still counts the frame).
+  // Frame 40 holds NaN in channel 0 and +inf in channel 2, given to the unmasked step: the
+  // step is the masked step with those two values hidden, bit for bit (the emission and the
+  // offset use channel 1 alone there), and every other frame is a fully observed step.
   Matrix bad = x;
   bad(0, 40) = std::numeric_limits<double>::quiet_NaN();
   bad(2, 40) = std::numeric_limits<double>::infinity();
@@ -618,15 +618,17 @@ TEST(PhaseMapperTest, ANonFiniteFrameLeavesTheOffsetAlone) {
   EXPECT_TRUE(r.y.allFinite());
   const double n = static_cast<double>(x.cols());
   EXPECT_EQ(s.user_offset_count, (Vector{{n - 1.0, n, n - 1.0}}));
-  // Before that frame the run is the clean run's, bit for bit; after it the stream goes on
-  // tracking (the frame's emissions ignored, the offset kept), so the last frames agree with
-  // the clean run's closely: measured 2.1e-5 in the phase and 1.8e-4 in the offset at the
-  // last frame; bounds 0.01.
-  const Trace clean = run(m, x);
-  EXPECT_TRUE(same_bits(Matrix(r.y.leftCols(40)), Matrix(clean.y.leftCols(40))));
-  const Index end = x.cols() - 1;
-  EXPECT_LT(std::abs(r.phase(end) - clean.phase(end)), 0.01);
-  EXPECT_LT((r.offset.col(end) - clean.offset.col(end)).cwiseAbs().maxCoeff(), 0.01);
+  Matrix mask = Matrix::Ones(x.rows(), x.cols());
+  mask(0, 40) = mask(2, 40) = 0.0;
+  EXPECT_TRUE(same_run(r, run(m, x, mask)));
+  // Not the clean run: channel 1's emission at frame 40 is not the whole frame's.
+  EXPECT_FALSE(same_run(r, run(m, x)));
+  // A frame with every value non-finite moves the phase by the transitions alone, as an
+  // all-zero mask does.
+  Matrix none = x, hidden = Matrix::Ones(x.rows(), x.cols());
+  none.col(40).setConstant(std::numeric_limits<double>::quiet_NaN());
+  hidden.col(40).setZero();
+  EXPECT_TRUE(same_run(run(m, none), run(m, x, hidden)));
 }
 
 TEST(PhaseMapperTest, RoundTripsThroughBytesAndRefusesBadSettings) {
@@ -815,7 +817,7 @@ TEST(PhaseMapperTest, WithoutTheBeamEqualsTheDenseJointFilterOverTempos) {
     const Trace r = run(exact, x);
     EXPECT_GT(r.tempo.maxCoeff() - r.tempo.minCoeff(), 0.1);
   }
-  // A template shorter than the fastest move (3 or 4 states, moves up to 12): the moves past
+  // A template shorter than the fastest move (3 or 4 states; the default bank's moves reach 8): the moves past
   // the end pile onto the last state, on the first frame too.
   const Demos tiny(30);
   const PhaseMapper short_one = fitted({.beam = 0.0}, tiny);
@@ -847,11 +849,11 @@ TEST(PhaseMapperTest, TheTempoBankFollowsAFastStream) {
   const PhaseMapper bank = fitted({}, d), one = fitted({.tempos = {1.0}}, d);
   const Trace fast = run(bank, x), slow = run(one, x);
   const Index end = x.cols() - 1;
-  // The bank settles on a fast tempo and reaches the end. Measured: tempo 2.01, phase 0.982.
+  // The bank settles on a fast tempo and reaches the end. Measured: tempo 2.02, phase 0.982.
   EXPECT_GT(fast.tempo(end), 1.5);
   EXPECT_GE(fast.phase(end), 0.9);
   // One tempo lags behind: its moves were learned at the demonstrations' speed. Measured: final
-  // phase 0.921 against the bank's 0.982; mean |phase − i/40| 0.090 against 0.054.
+  // phase 0.921 against the bank's 0.982; mean |phase − i/40| 0.090 against 0.055.
   EXPECT_GT(fast.phase(end), slow.phase(end));
   const Vector truth = Vector::LinSpaced(x.cols(), 0.0, 1.0);
   EXPECT_LT((fast.phase - truth).cwiseAbs().mean(), (slow.phase - truth).cwiseAbs().mean());
