@@ -339,7 +339,7 @@ class Server {
     close_client(true);
   }
 
-  static constexpr bool takes_masks = requires { requires Model::takes_masks; };
+  static constexpr bool takes_masks = duet::takes_masks_v<Model>;
 
   duet::KinectSelection selection_;
   ServerParams params_;

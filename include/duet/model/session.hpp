@@ -63,6 +63,14 @@ struct StepResult {
   [[nodiscard]] bool ok() const noexcept { return status == StepStatus::Ok; }
 };
 
+/// @brief Whether a model's step also takes a mask of observed user channels: its
+/// `takes_masks` is true (InteractionModel::takes_masks: the duet::Identity user reducer and
+/// duet::PhaseMapper), and then Session<Model> has the masked step. False for a type without
+/// the member.
+/// @ingroup model
+template <class Model>
+inline constexpr bool takes_masks_v = requires { requires Model::takes_masks; };
+
 /// @brief One live interaction with a learned model: user frames in, responder frames out.
 ///
 /// A session holds everything that changes from frame to frame (the smoothing buffer, the
@@ -142,7 +150,7 @@ class Session {
       responder = last_;
       return {StepStatus::InvalidFrame};
     }
-    if constexpr (requires { requires Model::takes_masks; }) held_ = user;  // for masked steps
+    if constexpr (takes_masks_v<Model>) held_ = user;  // for masked steps
     if (input_.empty()) return advance(user, responder);
     filtered_ = user;
     input_.apply(filtered_);
@@ -169,7 +177,7 @@ class Session {
   ///         written) or WrongSize (`responder` untouched)
   /// @rtsafe
   template <class M = Model>
-    requires(M::takes_masks)
+    requires(takes_masks_v<M>)
   StepResult step(FrameIn user, FrameIn observed, FrameOut responder) noexcept {
     if (user.size() != smoothed_.size() || observed.size() != smoothed_.size() ||
         responder.size() != last_.size())

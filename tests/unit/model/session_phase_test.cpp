@@ -27,6 +27,9 @@ using PcaPhaseModel = duet::InteractionModel<duet::Pca, duet::PhaseMapper, duet:
 static_assert(IdentityModel::takes_masks);
 static_assert(!PcaPhaseModel::takes_masks);
 static_assert(!duet::InteractionModel<duet::Pca, duet::Linear, duet::KnnExpander>::takes_masks);
+// The trait Session and the live server test: the member's value, false without the member.
+static_assert(duet::takes_masks_v<IdentityModel> && !duet::takes_masks_v<PcaPhaseModel>);
+static_assert(!duet::takes_masks_v<int> && !duet::takes_masks_v<duet::SessionParams>);
 
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 constexpr double inf = std::numeric_limits<double>::infinity();
@@ -259,7 +262,7 @@ TEST(SessionMaskTest, UnobservedChannelsAreIgnored) {
     max_difference = std::max(max_difference, (a - c).cwiseAbs().maxCoeff());
   }
   // Half the frames from 40 on without the moving arm: the response still follows the take.
-  // Largest difference from the fully observed session over the take, measured 8.9e-3 rad
+  // Largest difference from the fully observed session over the take, measured 9.2e-3 rad
   // (g++ -O2 and clang++ -O2 alike; it was 3.3e-6 and 3.2e-3 with the former emission scale
   // 0.1, which made the filter sensitive to rounding); the bound,
   // 0.05 rad (3 degrees), is a sixth of the 0.3 rad the arm is raised at the bound's frame.
