@@ -77,7 +77,7 @@ TEST(HhiPhaseTest, AcrossPeopleThePhaseMapperBeatsTheMeanPose) {
       }
   }
   ASSERT_EQ(folds, 36);
-  // Measured with the defaults (g++ 12 -O2): 0.912× the mean pose (134.7 mm against 147.7),
+  // Measured with the defaults (g++ 12 -O2): 0.912× the mean pose (134.8 mm against 147.7),
   // better in 36 of 36 folds (compare_mappers prints the same protocol beside settings chosen
   // by inner folds). The bounds leave a margin for rounding differences between compilers,
   // which can move a tracker's path; the fold count is the issue's 32.
@@ -126,7 +126,8 @@ TEST(HhiPhaseTest, ThePhaseIsMonotoneAndReachesTheEndOnEveryDemonstration) {
   // shaking/pair_0_rec_1 (44 frames), and one rocket recording whose own alignment is at 0.88
   // and 0.89 one frame before its end (see the phase page; the former tempo bank, up to 3×,
   // reached 66). The issue asks for all 72: a miss, reported in its closing note; this bound
-  // keeps the measured state from getting worse.
+  // keeps the measured state from getting worse, with one take of margin for rounding
+  // differences between compilers (the former bank's 66 fails it).
   RecordProperty("reached_the_end", reached);
   EXPECT_GE(reached, 67);
 }
