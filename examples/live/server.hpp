@@ -18,7 +18,7 @@
 //      the latest request that observed it), and all but the latest count as superseded.
 //   3. if a valid request arrived since the last tick: one Session::step on the latest user
 //      frame and one reply echoing that request's sequence number and timestamp. A model
-//      that takes masks (Model::takes_masks, e.g. duet::PhaseMapper on duet::Identity) gets
+//      that takes masks (duet::takes_masks_v<Model>, e.g. duet::PhaseMapper on duet::Identity) gets
 //      the masked step: a channel counts as observed if any request since the last step
 //      passed the gate for it, and the mapper leaves the others out of its emissions instead
 //      of reading their held values as fresh (the session's filters still see held values).

@@ -168,8 +168,8 @@ class Session {
   /// values may be anything, NaN included. The input filter and the smoothing see each
   /// unobserved channel at its last observed value (0 before the first); the mapper uses only
   /// the observed channels, and with none observed the phase moves by its transitions alone.
-  /// Available when the model takes masks (InteractionModel::takes_masks: the duet::Identity
-  /// user reducer and duet::PhaseMapper).
+  /// Available when the model takes masks (duet::takes_masks_v: the duet::Identity user
+  /// reducer and duet::PhaseMapper).
   /// @param user the user's frame (user_dimension() values)
   /// @param observed nonzero for each observed channel (user_dimension() values)
   /// @param responder the responder frame to write (responder_dimension() values)

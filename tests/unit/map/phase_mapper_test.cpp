@@ -486,7 +486,9 @@ TEST(PhaseMapperTest, IsDeterministicAndResetRestartsTheStream) {
 TEST(PhaseMapperTest, StepAndResetAllocateNothing) {
   const Demos d;
   const PhaseMapper m = fitted({}, d);
-  const Matrix& x = d.held_out.user;
+  // Every tenth frame holds a NaN, which the unmasked step hides as the masked one does.
+  Matrix x = d.held_out.user;
+  for (Index t = 5; t < x.cols(); t += 10) x(t % 3, t) = std::numeric_limits<double>::quiet_NaN();
   const Matrix mask = some_mask(x.cols());
   PhaseMapper::State s = m.initial_state();
   Matrix out(2, x.cols());
@@ -817,8 +819,8 @@ TEST(PhaseMapperTest, WithoutTheBeamEqualsTheDenseJointFilterOverTempos) {
     const Trace r = run(exact, x);
     EXPECT_GT(r.tempo.maxCoeff() - r.tempo.minCoeff(), 0.1);
   }
-  // A template shorter than the fastest move (3 or 4 states; the default bank's moves reach 8): the moves past
-  // the end pile onto the last state, on the first frame too.
+  // A template shorter than the fastest move (3 or 4 states; the default bank's moves reach
+  // 8): the moves past the end pile onto the last state, on the first frame too.
   const Demos tiny(30);
   const PhaseMapper short_one = fitted({.beam = 0.0}, tiny);
   ASSERT_LE(short_one.states(), 4);
