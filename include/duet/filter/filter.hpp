@@ -418,12 +418,12 @@ class AnyFrameFilter : public Pipeable {
   static constexpr std::string_view serial_name = "AnyFrameFilter";  // @ref page_model_files
   // Saving writes the held filter tagged ("" when empty) and throws InvalidArgument for a
   // filter that cannot be saved; reading looks the tag up among the library's frame filters
-  // (detail::load_frame_filter in model/detail/filter_registry.hpp, found through the
-  // archive's namespace).
+  // (detail::load_filter in model/detail/filter_registry.hpp, found through the archive's
+  // namespace).
   template <class Archive>
   void serialize(Archive& ar) {
     if constexpr (Archive::loading) {
-      load_frame_filter(ar, *this);
+      load_filter(ar, *this);
     } else {
       if (self_)
         self_->save(ar);
@@ -464,6 +464,54 @@ class AnyFrameFilter : public Pipeable {
   std::unique_ptr<Concept> self_;
 };
 
+namespace detail {
+
+/// What duet::AnyTrajectoryFilter and duet::AnyPostureFilter hold: a filter of `In` behind a
+/// shared pointer to const (copies share it: apply() never changes it), written tagged (""
+/// when empty). `Holder` names the holder (`serial_name`) and the filters a model file can
+/// hold of its kind (`savable`), for the InvalidArgument that saving any other filter throws.
+/// A member, not a base, so that duet::detail stays out of the holders' associated namespaces.
+template <class Holder, class In>
+class SharedFilter {
+ public:
+  SharedFilter() = default;
+  template <class F>
+  explicit SharedFilter(F filter) : self_(std::make_shared<const Model<F>>(std::move(filter))) {}
+  [[nodiscard]] In apply(const In& in) const { return self_ ? self_->apply(in) : in; }
+  [[nodiscard]] bool empty() const noexcept { return self_ == nullptr; }
+  void save(Writer& ar) const {
+    if (self_)
+      self_->save(ar);
+    else
+      ar(std::string());
+  }
+
+ private:
+  struct Concept {
+    virtual ~Concept() = default;
+    virtual void save(Writer& ar) const = 0;
+    virtual In apply(const In& in) const = 0;
+  };
+  template <class F>
+  struct Model final : Concept {
+    explicit Model(F f) : filter(std::move(f)) {}
+    void save(Writer& ar) const override {
+      if constexpr (Archivable<F>) {
+        ar(frame_tag<F>(), filter);
+      } else {
+        throw InvalidArgument(message(Holder::serial_name, ": the filter held is ",
+                                      type_name<F>(), ", which a model file cannot hold (expected ",
+                                      Holder::savable, ")"));
+      }
+    }
+    In apply(const In& in) const override { return filter.apply(in); }
+    F filter;
+  };
+  std::shared_ptr<const Concept> self_;
+};
+
+}  // namespace detail
+
 /// @brief Any trajectory filter behind one type (copies share the held filter, which
 /// apply() never changes). Empty, it returns the recording unchanged.
 /// @ingroup filters
@@ -477,59 +525,37 @@ class AnyTrajectoryFilter : public Pipeable {
     requires(!std::same_as<std::remove_cvref_t<F>, AnyTrajectoryFilter> &&
              requires(const F& f, const Recording& r) { f.apply(r); } && TrajectoryFilter<F>)
   AnyTrajectoryFilter(F filter)  // NOLINT(google-explicit-constructor)
-      : self_(std::make_shared<const Model<F>>(std::move(filter))) {}
+      : held_(std::move(filter)) {}
   /// @brief Runs the held filter.
   /// @param recording the recording
   /// @return the filtered recording (the recording itself if empty())
   /// @throws duet::Error as the held filter does
   [[nodiscard]] Recording apply(const Recording& recording) const {
-    return self_ ? self_->apply(recording) : recording;
+    return held_.apply(recording);
   }
   /// @return whether a filter is held (false: the identity).
-  [[nodiscard]] bool empty() const noexcept { return self_ == nullptr; }
+  [[nodiscard]] bool empty() const noexcept { return held_.empty(); }
 
   /// @cond internal
   static constexpr std::string_view serial_name = "AnyTrajectoryFilter";  // @ref page_model_files
+  static constexpr std::string_view savable =
+      "Denoise, Arcs, Anticipation, SecondaryAction, Sadness, Happiness, Anger or a "
+      "TrajectoryChain of them";
   // Saving writes the held filter tagged ("" when empty) and throws InvalidArgument for a
   // filter that cannot be saved; reading looks the tag up among the library's trajectory
-  // filters (detail::load_trajectory_filter in model/detail/filter_registry.hpp, found
-  // through the archive's namespace).
+  // filters (detail::load_filter in model/detail/filter_registry.hpp, found through the
+  // archive's namespace).
   template <class Archive>
   void serialize(Archive& ar) {
-    if constexpr (Archive::loading) {
-      load_trajectory_filter(ar, *this);
-    } else {
-      if (self_)
-        self_->save(ar);
-      else
-        ar(std::string());
-    }
+    if constexpr (Archive::loading)
+      load_filter(ar, *this);
+    else
+      held_.save(ar);
   }
   /// @endcond
 
  private:
-  struct Concept {
-    virtual ~Concept() = default;
-    virtual void save(detail::Writer& ar) const = 0;
-    virtual Recording apply(const Recording& r) const = 0;
-  };
-  template <class F>
-  struct Model final : Concept {
-    explicit Model(F f) : filter(std::move(f)) {}
-    void save(detail::Writer& ar) const override {
-      if constexpr (detail::Archivable<F>) {
-        ar(detail::frame_tag<F>(), filter);
-      } else {
-        throw InvalidArgument(detail::message(
-            "AnyTrajectoryFilter: the filter held is ", detail::type_name<F>(),
-            ", which a model file cannot hold (expected Denoise, Arcs, Anticipation, "
-            "SecondaryAction, Sadness, Happiness, Anger or a TrajectoryChain of them)"));
-      }
-    }
-    Recording apply(const Recording& r) const override { return filter.apply(r); }
-    F filter;
-  };
-  std::shared_ptr<const Concept> self_;
+  detail::SharedFilter<AnyTrajectoryFilter, Recording> held_;
 };
 
 /// @brief Any posture filter behind one type (copies share the held filter, which apply()
@@ -545,56 +571,30 @@ class AnyPostureFilter : public Pipeable {
     requires(!std::same_as<std::remove_cvref_t<F>, AnyPostureFilter> &&
              requires(const F& f, const Matrix& p) { f.apply(p); } && PostureFilter<F>)
   AnyPostureFilter(F filter)  // NOLINT(google-explicit-constructor)
-      : self_(std::make_shared<const Model<F>>(std::move(filter))) {}
+      : held_(std::move(filter)) {}
   /// @brief Runs the held filter.
   /// @param points d×T points
   /// @return the filtered points (the points themselves if empty())
   /// @throws duet::Error as the held filter does
-  [[nodiscard]] Matrix apply(const Matrix& points) const {
-    return self_ ? self_->apply(points) : points;
-  }
+  [[nodiscard]] Matrix apply(const Matrix& points) const { return held_.apply(points); }
   /// @return whether a filter is held (false: the identity).
-  [[nodiscard]] bool empty() const noexcept { return self_ == nullptr; }
+  [[nodiscard]] bool empty() const noexcept { return held_.empty(); }
 
   /// @cond internal
   static constexpr std::string_view serial_name = "AnyPostureFilter";  // @ref page_model_files
-  // As AnyTrajectoryFilter's, with detail::load_posture_filter.
+  static constexpr std::string_view savable = "Exaggeration or a PostureChain of them";
+  // As AnyTrajectoryFilter's.
   template <class Archive>
   void serialize(Archive& ar) {
-    if constexpr (Archive::loading) {
-      load_posture_filter(ar, *this);
-    } else {
-      if (self_)
-        self_->save(ar);
-      else
-        ar(std::string());
-    }
+    if constexpr (Archive::loading)
+      load_filter(ar, *this);
+    else
+      held_.save(ar);
   }
   /// @endcond
 
  private:
-  struct Concept {
-    virtual ~Concept() = default;
-    virtual void save(detail::Writer& ar) const = 0;
-    virtual Matrix apply(const Matrix& p) const = 0;
-  };
-  template <class F>
-  struct Model final : Concept {
-    explicit Model(F f) : filter(std::move(f)) {}
-    void save(detail::Writer& ar) const override {
-      if constexpr (detail::Archivable<F>) {
-        ar(detail::frame_tag<F>(), filter);
-      } else {
-        throw InvalidArgument(detail::message(
-            "AnyPostureFilter: the filter held is ", detail::type_name<F>(),
-            ", which a model file cannot hold (expected Exaggeration or a PostureChain of "
-            "them)"));
-      }
-    }
-    Matrix apply(const Matrix& p) const override { return filter.apply(p); }
-    F filter;
-  };
-  std::shared_ptr<const Concept> self_;
+  detail::SharedFilter<AnyPostureFilter, Matrix> held_;
 };
 
 namespace detail {

@@ -160,17 +160,47 @@ TEST(FilterSerializationTest, BadSettingsAndUserFiltersAreRefused) {
   rechecksum(b);
   EXPECT_TRUE(support::throws_with<duet::FormatError>(
       [&] { (void)duet::from_bytes<duet::AnyTrajectoryFilter>(b); },
-      {"byte 51", "unknown trajectory filter \"Xenoise\""}));
+      {"byte 51", "unknown trajectory filter \"Xenoise\"",
+       "(expected Denoise, Arcs, Anticipation, SecondaryAction, Sadness, Happiness, Anger or "
+       "TrajectoryChain)"}));
+  // The same in a posture holder: 24 header bytes, "AnyPostureFilter" (16), the length (8).
+  b = duet::to_bytes(duet::AnyPostureFilter{duet::Exaggeration{{.factor = 2.0}}});
+  b[48 + 8] = 'X';  // "Exaggeration" → "Xxaggeration"
+  rechecksum(b);
+  EXPECT_TRUE(support::throws_with<duet::FormatError>(
+      [&] { (void)duet::from_bytes<duet::AnyPostureFilter>(b); },
+      {"byte 48", "unknown posture filter \"Xxaggeration\"",
+       "(expected Exaggeration or PostureChain)"}));
+  // A chain's stage count beyond what the bytes left could hold: after the header (48 bytes,
+  // as above), the tag "PostureChain" (8 + 12 bytes), the u32 count.
+  b = duet::to_bytes(duet::AnyPostureFilter{duet::Exaggeration{} | duet::Exaggeration{}});
+  b[48 + 20 + 3] = 0x7f;  // the count's high byte: 2 → 2 130 706 434
+  rechecksum(b);
+  EXPECT_TRUE(support::throws_with<duet::FormatError>(
+      [&] { (void)duet::from_bytes<duet::AnyPostureFilter>(b); },
+      {"byte 68", "filter chain has 2130706434 stages but only"}));
+  // Holders nested deeper than the reader allows (each holder of a chain is one level).
+  duet::AnyPostureFilter deep = duet::Exaggeration{};
+  for (int i = 0; i < duet::detail::Reader::max_depth; ++i)
+    deep = duet::AnyPostureFilter{deep | duet::Exaggeration{}};
+  EXPECT_TRUE(support::throws_with<duet::FormatError>(
+      [&] { (void)duet::from_bytes<duet::AnyPostureFilter>(duet::to_bytes(deep)); },
+      {"filters nested deeper than 32 levels"}));
   // A user's filter, alone or inside a chain in a holder, cannot be written.
   const duet::AnyTrajectoryFilter mine = Mine{};
   EXPECT_TRUE(support::throws_with<duet::InvalidArgument>(
-      [&] { (void)duet::to_bytes(mine); }, {"AnyTrajectoryFilter", "Mine", "cannot hold"}));
+      [&] { (void)duet::to_bytes(mine); },
+      {"AnyTrajectoryFilter: the filter held is ", "Mine", "cannot hold",
+       "(expected Denoise, Arcs, Anticipation, SecondaryAction, Sadness, Happiness, Anger or a "
+       "TrajectoryChain of them)"}));
   const duet::AnyTrajectoryFilter chained = duet::Denoise{} | Mine{};
   EXPECT_TRUE(support::throws_with<duet::InvalidArgument>(
       [&] { (void)duet::to_bytes(chained); }, {"AnyTrajectoryFilter", "Mine"}));
   const duet::AnyPostureFilter mine_posture = Mine{};
   EXPECT_TRUE(support::throws_with<duet::InvalidArgument>(
-      [&] { (void)duet::to_bytes(mine_posture); }, {"AnyPostureFilter", "Mine", "cannot hold"}));
+      [&] { (void)duet::to_bytes(mine_posture); },
+      {"AnyPostureFilter: the filter held is ", "Mine", "cannot hold",
+       "(expected Exaggeration or a PostureChain of them)"}));
 }
 
 }  // namespace

@@ -290,7 +290,8 @@ TEST(SerializationTest, FiltersRoundTripAndUnknownOnesAreRefused) {
   rechecksum(b);
   EXPECT_TRUE(support::throws_with<duet::FormatError>(
       [&] { (void)duet::from_bytes<duet::AnyFrameFilter>(b); },
-      {"byte 46", "unknown frame filter \"XneEuro\""}));
+      {"byte 46", "unknown frame filter \"XneEuro\"",
+       "(expected JointLimits, MovingMean, OneEuro or FilterChain)"}));
 }
 
 }  // namespace

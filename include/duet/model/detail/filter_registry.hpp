@@ -27,14 +27,33 @@
 
 namespace duet::detail {
 
-/// @brief A chain of frame filters read from a model file: the stages in order, each behind
-/// an AnyFrameFilter. It answers as the FilterChain that was saved (same stages, same order,
-/// same arithmetic) and writes the same bytes back.
-class LoadedFrameChain : public Pipeable {
+/// The stages of a chain read from a model file, each behind a holder (AnyFrameFilter,
+/// AnyTrajectoryFilter or AnyPostureFilter), written back as the saved chain wrote them: the
+/// stage count, then every stage tagged.
+template <class Holder>
+class LoadedStages : public Pipeable {
  public:
-  LoadedFrameChain() = default;
+  LoadedStages() = default;
   /// Holds the stages, in the order they run.
-  explicit LoadedFrameChain(std::vector<AnyFrameFilter> stages) : stages_(std::move(stages)) {}
+  explicit LoadedStages(std::vector<Holder> stages) : stages_(std::move(stages)) {}
+  /// Writes the stage count and the tagged stages (reading is load_filter's).
+  template <class Archive>
+  void serialize(Archive& ar) {
+    static_assert(!Archive::loading, "a loaded chain is read by load_filter");
+    std::uint32_t count = static_cast<std::uint32_t>(stages_.size());
+    ar(count);
+    for (Holder& s : stages_) ar(s);
+  }
+
+ protected:
+  std::vector<Holder> stages_;
+};
+
+/// @brief A chain of frame filters read from a model file. It answers as the FilterChain
+/// that was saved (same stages, same order, same arithmetic) and writes the same bytes back.
+class LoadedFrameChain : public LoadedStages<AnyFrameFilter> {
+ public:
+  using LoadedStages::LoadedStages;
   /// Prepares every stage.
   void prepare(Index dim) {
     for (AnyFrameFilter& s : stages_) s.prepare(dim);
@@ -50,78 +69,23 @@ class LoadedFrameChain : public Pipeable {
 
   static constexpr std::string_view serial_tag = "FilterChain";      ///< as FilterChain's
   static constexpr std::string_view serial_name = "LoadedFrameChain";  ///< its own signature
-  /// Writes the stage count and the tagged stages, as FilterChain does (reading is
-  /// load_frame_filter's).
-  template <class Archive>
-  void serialize(Archive& ar) {
-    static_assert(!Archive::loading, "a LoadedFrameChain is read by load_frame_filter");
-    std::uint32_t count = static_cast<std::uint32_t>(stages_.size());
-    ar(count);
-    for (AnyFrameFilter& s : stages_) ar(s);
-  }
-
- private:
-  std::vector<AnyFrameFilter> stages_;
 };
 
 static_assert(FrameFilter<LoadedFrameChain>);
 
-/// Reads one tagged frame filter into `out`: "" (none), "JointLimits", "MovingMean",
-/// "OneEuro" or "FilterChain" (a stage count and that many tagged filters, nested at most
-/// Reader::max_depth deep).
-inline void load_frame_filter(Reader& ar, AnyFrameFilter& out) {
-  ar.enter();
-  const std::size_t at = ar.offset();
-  std::string tag;
-  ar(tag);
-  if (tag.empty()) {
-    out = AnyFrameFilter();
-  } else if (tag == JointLimits::serial_name) {
-    JointLimits f;
-    ar(f);
-    out = std::move(f);
-  } else if (tag == MovingMean::serial_name) {
-    MovingMean f;
-    ar(f);
-    out = std::move(f);
-  } else if (tag == OneEuro::serial_name) {
-    OneEuro f;
-    ar(f);
-    out = std::move(f);
-  } else if (tag == LoadedFrameChain::serial_tag) {
-    const std::size_t count_at = ar.offset();
-    std::uint32_t count = 0;
-    ar(count);
-    // Every stage takes at least its 8-byte tag length.
-    if (count > ar.remaining() / 8)
-      ar.fail_at(count_at, "filter chain has ", count, " stages but only ", ar.remaining(),
-                 " bytes are left");
-    std::vector<AnyFrameFilter> stages(count);
-    for (AnyFrameFilter& s : stages) load_frame_filter(ar, s);
-    out = LoadedFrameChain(std::move(stages));
-  } else {
-    ar.fail_at(at, "unknown frame filter \"", tag,
-               "\" (expected JointLimits, MovingMean, OneEuro or FilterChain)");
-  }
-  ar.leave();
-}
-
-/// @brief A chain of trajectory or posture filters read from a model file: the stages in
-/// order, each behind a holder (AnyTrajectoryFilter or AnyPostureFilter). It answers as the
+/// @brief A chain of trajectory or posture filters read from a model file. It answers as the
 /// TrajectoryChain or PostureChain that was saved (same stages, same order, same arithmetic)
 /// and writes the same bytes back.
 /// @tparam Holder AnyTrajectoryFilter or AnyPostureFilter
 /// @tparam In the type apply() filters: Recording or Matrix
 template <class Holder, class In>
-class LoadedChain : public Pipeable {
+class LoadedChain : public LoadedStages<Holder> {
  public:
-  LoadedChain() = default;
-  /// Holds the stages, in the order they run.
-  explicit LoadedChain(std::vector<Holder> stages) : stages_(std::move(stages)) {}
+  using LoadedStages<Holder>::LoadedStages;
   /// Runs every stage, in order, as the saved chain did.
   [[nodiscard]] In apply(const In& in) const {
     In x = in;
-    for (const Holder& s : stages_) x = s.apply(x);
+    for (const Holder& s : this->stages_) x = s.apply(x);
     return x;
   }
 
@@ -130,95 +94,73 @@ class LoadedChain : public Pipeable {
       std::same_as<In, Recording> ? std::string_view("TrajectoryChain")
                                   : std::string_view("PostureChain");
   static constexpr std::string_view serial_name = "LoadedChain";  ///< its own signature
-  /// Writes the stage count and the tagged stages, as the chains do (reading is the
-  /// registry's).
-  template <class Archive>
-  void serialize(Archive& ar) {
-    static_assert(!Archive::loading, "a LoadedChain is read by the filter registry");
-    std::uint32_t count = static_cast<std::uint32_t>(stages_.size());
-    ar(count);
-    for (Holder& s : stages_) ar(s);
-  }
-
- private:
-  std::vector<Holder> stages_;
 };
 
-/// Reads a chain's stage count and that many tagged filters of one kind (`load` reads each).
-template <class Holder, class In, class Load>
-LoadedChain<Holder, In> load_chain(Reader& ar, Load load) {
-  const std::size_t count_at = ar.offset();
-  std::uint32_t count = 0;
-  ar(count);
-  // Every stage takes at least its 8-byte tag length.
-  if (count > ar.remaining() / 8)
-    ar.fail_at(count_at, "filter chain has ", count, " stages but only ", ar.remaining(),
-               " bytes are left");
-  std::vector<Holder> stages(count);
-  for (Holder& s : stages) load(ar, s);
-  return LoadedChain<Holder, In>(std::move(stages));
-}
+static_assert(TrajectoryFilter<LoadedChain<AnyTrajectoryFilter, Recording>>);
+static_assert(PostureFilter<LoadedChain<AnyPostureFilter, Matrix>>);
+
+inline void load_filter(Reader& ar, AnyFrameFilter& out);
+inline void load_filter(Reader& ar, AnyTrajectoryFilter& out);
+inline void load_filter(Reader& ar, AnyPostureFilter& out);
 
 /// Reads a filter of type F (its settings, checked by its constructor) into a holder.
+/// @return true, for load_tagged's fold
 template <class F, class Holder>
-void load_as(Reader& ar, Holder& out) {
+bool load_as(Reader& ar, Holder& out) {
   F f;
   ar(f);
   out = std::move(f);
+  return true;
+}
+
+/// Reads one tagged filter of a kind into `out`: "" (none), the serial name of one of `Fs`
+/// (its settings, checked by its constructor), or `Chain`'s tag (a stage count and that many
+/// tagged filters of the kind, nested at most Reader::max_depth deep). `kind` names the kind
+/// in the error for any other tag.
+template <class Chain, class... Fs, class Holder>
+void load_tagged(Reader& ar, Holder& out, std::string_view kind) {
+  ar.enter();
+  const std::size_t at = ar.offset();
+  std::string tag;
+  ar(tag);
+  if (tag.empty()) {
+    out = Holder();
+  } else if (tag == Chain::serial_tag) {
+    const std::size_t count_at = ar.offset();
+    std::uint32_t count = 0;
+    ar(count);
+    // Every stage takes at least its 8-byte tag length.
+    if (count > ar.remaining() / 8)
+      ar.fail_at(count_at, "filter chain has ", count, " stages but only ", ar.remaining(),
+                 " bytes are left");
+    std::vector<Holder> stages(count);
+    for (Holder& s : stages) load_filter(ar, s);
+    out = Chain(std::move(stages));
+  } else if (!((tag == Fs::serial_name && load_as<Fs>(ar, out)) || ...)) {
+    std::string expected;
+    ((expected += std::string(expected.empty() ? "" : ", ") + std::string(Fs::serial_name)), ...);
+    ar.fail_at(at, "unknown ", kind, " filter \"", tag, "\" (expected ", expected, " or ",
+               Chain::serial_tag, ")");
+  }
+  ar.leave();
+}
+
+/// Reads one tagged frame filter into `out`: "" (none), "JointLimits", "MovingMean",
+/// "OneEuro" or "FilterChain".
+inline void load_filter(Reader& ar, AnyFrameFilter& out) {
+  load_tagged<LoadedFrameChain, JointLimits, MovingMean, OneEuro>(ar, out, "frame");
 }
 
 /// Reads one tagged trajectory filter into `out`: "" (none), "Denoise", "Arcs",
-/// "Anticipation", "SecondaryAction", "Sadness", "Happiness", "Anger" or "TrajectoryChain" (a
-/// stage count and that many tagged filters, nested at most Reader::max_depth deep).
-inline void load_trajectory_filter(Reader& ar, AnyTrajectoryFilter& out) {
-  ar.enter();
-  const std::size_t at = ar.offset();
-  std::string tag;
-  ar(tag);
-  if (tag.empty())
-    out = AnyTrajectoryFilter();
-  else if (tag == Denoise::serial_name)
-    load_as<Denoise>(ar, out);
-  else if (tag == Arcs::serial_name)
-    load_as<Arcs>(ar, out);
-  else if (tag == Anticipation::serial_name)
-    load_as<Anticipation>(ar, out);
-  else if (tag == SecondaryAction::serial_name)
-    load_as<SecondaryAction>(ar, out);
-  else if (tag == Sadness::serial_name)
-    load_as<Sadness>(ar, out);
-  else if (tag == Happiness::serial_name)
-    load_as<Happiness>(ar, out);
-  else if (tag == Anger::serial_name)
-    load_as<Anger>(ar, out);
-  else if (tag == LoadedChain<AnyTrajectoryFilter, Recording>::serial_tag)
-    out = load_chain<AnyTrajectoryFilter, Recording>(
-        ar, [](Reader& r, AnyTrajectoryFilter& s) { load_trajectory_filter(r, s); });
-  else
-    ar.fail_at(at, "unknown trajectory filter \"", tag,
-               "\" (expected Denoise, Arcs, Anticipation, SecondaryAction, Sadness, Happiness, "
-               "Anger or TrajectoryChain)");
-  ar.leave();
+/// "Anticipation", "SecondaryAction", "Sadness", "Happiness", "Anger" or "TrajectoryChain".
+inline void load_filter(Reader& ar, AnyTrajectoryFilter& out) {
+  load_tagged<LoadedChain<AnyTrajectoryFilter, Recording>, Denoise, Arcs, Anticipation,
+              SecondaryAction, Sadness, Happiness, Anger>(ar, out, "trajectory");
 }
 
-/// Reads one tagged posture filter into `out`: "" (none), "Exaggeration" or "PostureChain"
-/// (a stage count and that many tagged filters, nested at most Reader::max_depth deep).
-inline void load_posture_filter(Reader& ar, AnyPostureFilter& out) {
-  ar.enter();
-  const std::size_t at = ar.offset();
-  std::string tag;
-  ar(tag);
-  if (tag.empty())
-    out = AnyPostureFilter();
-  else if (tag == Exaggeration::serial_name)
-    load_as<Exaggeration>(ar, out);
-  else if (tag == LoadedChain<AnyPostureFilter, Matrix>::serial_tag)
-    out = load_chain<AnyPostureFilter, Matrix>(
-        ar, [](Reader& r, AnyPostureFilter& s) { load_posture_filter(r, s); });
-  else
-    ar.fail_at(at, "unknown posture filter \"", tag,
-               "\" (expected Exaggeration or PostureChain)");
-  ar.leave();
+/// Reads one tagged posture filter into `out`: "" (none), "Exaggeration" or "PostureChain".
+inline void load_filter(Reader& ar, AnyPostureFilter& out) {
+  load_tagged<LoadedChain<AnyPostureFilter, Matrix>, Exaggeration>(ar, out, "posture");
 }
 
 }  // namespace duet::detail
