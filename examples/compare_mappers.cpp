@@ -20,7 +20,8 @@
 //
 // Part 3, phase-aware interaction on the same folds: duet::PhaseMapper (a template HMM over the
 // user's body-frame joints, duet::Identity, expanded by duet::LinearExpander) beside the mean
-// pose, the nearest pose, the offline DTW of the held-out user to the template and the
+// pose, the nearest pose and the mean of the 10 nearest (duet::NearestPoseResponse, k = 1
+// and 10), the offline DTW of the held-out user to the template and the
 // perfect-phase floor (the responder's own DTW to the template's responder). PhaseMapper runs
 // with the library's defaults, and with choices made by an inner leave-one-pair-out loop that
 // never sees the held-out pair (every other pair of every interaction and direction held out
@@ -381,6 +382,7 @@ Choice choose_by_inner_folds(const PhaseData& data, int held) {
 enum PhaseColumn {
   PMeanPose,
   PNearest,
+  PNearest10,
   PDtw,
   PHmm,
   PHmmInner,
@@ -392,8 +394,9 @@ enum PhaseColumn {
   PhaseColumns
 };
 constexpr std::array<const char*, PhaseColumns> phase_names = {
-    "mean pose",        "nearest",     "DTW (offline)", "template HMM", "HMM inner grid",
-    "HMM inner offset", "HMM+nearest", "+start offset", "+start fade",  "phase floor"};
+    "mean pose",      "nearest",          "10 nearest",  "DTW (offline)",
+    "template HMM",   "HMM inner grid",   "HMM inner offset", "HMM+nearest",
+    "+start offset",  "+start fade",      "phase floor"};
 
 struct PhaseFold {
   std::string interaction;
@@ -422,8 +425,9 @@ void run_phase_fold(PhaseFold& fold, const PhaseData& data, const Choice& choice
   const PhaseModel adapted = learn_phase(train, adapting(choice.user_offset_prior));
   const duet::Template& tmpl = model.mapper().learned_template();
   const duet::Vector mean = duet::mean_responder_pose(train);
-  duet::NearestPoseResponse nearest;
+  duet::NearestPoseResponse nearest, nearest10{{.k = 10}};
   nearest.fit(train);
+  nearest10.fit(train);
   const duet::SessionParams offset{.start_frames = choice.tau};
   const duet::SessionParams fade{.start_blend = duet::StartBlend::Fade,
                                  .start_frames = choice.tau};
@@ -434,6 +438,7 @@ void run_phase_fold(PhaseFold& fold, const PhaseData& data, const Choice& choice
     const Index n = t.user.size();
     fold.error[PMeanPose] += score(mean.replicate(1, n), t);
     fold.error[PNearest] += score(nearest.respond(t.user.frames), t);
+    fold.error[PNearest10] += score(nearest10.respond(t.user.frames), t);
     Matrix aligned(t.responder.dimension(), n);
     for (const auto& [s, f] : duet::dtw(tmpl.user_mean(), t.user.frames).path)
       aligned.col(f) = tmpl.responder_mean().col(s);
