@@ -80,22 +80,27 @@ if(TARGET duet::store)  # the behavior store, when SQLite is installed
 endif()
 gtest_discover_tests(duet_unit_tests DISCOVERY_TIMEOUT 60)
 
-# Real-time path: every translation unit agrees on EIGEN_RUNTIME_NO_MALLOC (an ODR matter),
-# and the executable counts every global operator new.
-add_executable(duet_realtime_tests realtime/session_alloc_test.cpp)
-target_include_directories(duet_realtime_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
-target_compile_definitions(duet_realtime_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)
-target_link_libraries(duet_realtime_tests PRIVATE duet::duet duet_warnings GTest::gtest_main)
-gtest_discover_tests(duet_realtime_tests DISCOVERY_TIMEOUT 60)
-
-# The phase mapper's live path (masked steps, start poses), counted the same way.
-add_executable(duet_phase_realtime_tests realtime/phase_alloc_test.cpp)
-target_include_directories(duet_phase_realtime_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
-target_compile_definitions(duet_phase_realtime_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)
-target_link_libraries(duet_phase_realtime_tests PRIVATE duet::duet duet_warnings GTest::gtest_main)
-# The prefix keeps the counter's self-check (tests/support/counting_new.hpp, in both
-# real-time executables) from appearing twice under one name.
-gtest_discover_tests(duet_phase_realtime_tests TEST_PREFIX "phase_realtime." DISCOVERY_TIMEOUT 60)
+# Real-time executables: every translation unit agrees on EIGEN_RUNTIME_NO_MALLOC (an ODR
+# matter), the executable counts every global operator new (tests/support/counting_new.hpp),
+# and assertions stay on in every build type, so Eigen's malloc check (an eigen_assert) fires
+# in the optimised build too. A prefix keeps the counter's self-check, in every such
+# executable, from appearing twice under one name.
+function(duet_realtime_test target source prefix)
+  add_executable(${target} ${source})
+  target_include_directories(${target} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+  target_compile_definitions(${target} PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+  target_compile_options(${target} PRIVATE -UNDEBUG)
+  target_link_libraries(${target} PRIVATE ${ARGN} duet_warnings GTest::gtest_main)
+  if(prefix)
+    gtest_discover_tests(${target} TEST_PREFIX "${prefix}" DISCOVERY_TIMEOUT 60)
+  else()
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60)
+  endif()
+endfunction()
+duet_realtime_test(duet_realtime_tests realtime/session_alloc_test.cpp "" duet::duet)
+# The phase mapper's live path (masked steps, start poses).
+duet_realtime_test(duet_phase_realtime_tests realtime/phase_alloc_test.cpp "phase_realtime."
+                   duet::duet)
 
 # The live server against real loopback sockets (examples/live/): disconnects, malformed and
 # truncated packets, a client that never reads, the confidence mask of a model that takes masks.
@@ -104,6 +109,10 @@ if(TARGET duet_live)
   target_include_directories(duet_live_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
   target_link_libraries(duet_live_tests PRIVATE duet_live duet_warnings GTest::gtest_main)
   gtest_discover_tests(duet_live_tests DISCOVERY_TIMEOUT 60)
+  # The server's tick allocation-free: every operator new of the process counted while a
+  # client streams (its own loop thread included).
+  duet_realtime_test(duet_live_realtime_tests realtime/live_alloc_test.cpp "live_realtime."
+                     duet_live)
 endif()
 
 # The README's usage example, cut out of README.md and compiled, so the README cannot rot.

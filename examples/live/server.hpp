@@ -33,7 +33,9 @@
 // robot holds its last command while no client is connected.
 //
 // After construction the tick allocates nothing (Session::step, the reader and the reply
-// buffer are preallocated); accepting a connection does not allocate either.
+// buffer are preallocated); accepting a connection does not allocate either
+// (tests/realtime/live_alloc_test.cpp counts every operator new while a client streams,
+// sends a corrupt request and reconnects).
 #include "protocol.hpp"
 
 #include <duet/core/error.hpp>
