@@ -545,6 +545,9 @@ class PhaseMapper {
           le(j) = half * (w * (d.square() * inv.col(j) + logv.col(j))).sum();
         }
       }
+      // A weighted squared distance (or its product with the emission scale) that overflows
+      // makes le −∞, or NaN on a hidden channel (0·∞), with extreme but finite templates or
+      // settings (a model file's): either way the state is ruled out.
       for (Index j = 0; j < width; ++j)
         if (!std::isfinite(le(j))) le(j) = -std::numeric_limits<double>::infinity();
       const double best = le.maxCoeff();
