@@ -20,8 +20,8 @@
 //
 // Part 3, phase-aware interaction on the same folds: duet::PhaseMapper (a template HMM over the
 // user's body-frame joints, duet::Identity, expanded by duet::LinearExpander) beside the mean
-// pose, the nearest pose and the mean of the 10 nearest (duet::NearestPoseResponse, k = 1
-// and 10), the offline DTW of the held-out user to the template and the
+// pose, the nearest pose, the mean of the 10 nearest (duet::NearestPoseResponse with k = 1
+// and k = 10), the offline DTW of the held-out user to the template and the
 // perfect-phase floor (the responder's own DTW to the template's responder). PhaseMapper runs
 // with the library's defaults, and with choices made by an inner leave-one-pair-out loop that
 // never sees the held-out pair (every other pair of every interaction and direction held out

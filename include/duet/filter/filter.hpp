@@ -149,6 +149,16 @@ template <class... Fs>
 class PostureChain;
 
 namespace detail {
+/// Writes a holder's filter (AnyFrameFilter's, SharedFilter's): its tag and fields through
+/// `self->save`, or "" when the holder is empty.
+template <class Pointer>
+void save_held(Writer& ar, const Pointer& self) {
+  if (self)
+    self->save(ar);
+  else
+    ar(std::string());
+}
+
 template <template <class...> class Chain, class T>
 struct is_chain_of : std::false_type {};
 template <template <class...> class Chain, class... Fs>
@@ -422,14 +432,10 @@ class AnyFrameFilter : public Pipeable {
   // namespace).
   template <class Archive>
   void serialize(Archive& ar) {
-    if constexpr (Archive::loading) {
+    if constexpr (Archive::loading)
       load_filter(ar, *this);
-    } else {
-      if (self_)
-        self_->save(ar);
-      else
-        ar(std::string());
-    }
+    else
+      detail::save_held(ar, self_);
   }
   /// @endcond
 
@@ -479,12 +485,7 @@ class SharedFilter {
   explicit SharedFilter(F filter) : self_(std::make_shared<const Model<F>>(std::move(filter))) {}
   [[nodiscard]] In apply(const In& in) const { return self_ ? self_->apply(in) : in; }
   [[nodiscard]] bool empty() const noexcept { return self_ == nullptr; }
-  void save(Writer& ar) const {
-    if (self_)
-      self_->save(ar);
-    else
-      ar(std::string());
-  }
+  void save(Writer& ar) const { save_held(ar, self_); }
 
  private:
   struct Concept {

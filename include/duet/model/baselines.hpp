@@ -131,7 +131,7 @@ class NearestPoseResponse {
     Matrix out(responder_.rows(), user.cols());
     for (Index t = 0; t < user.cols(); ++t) {
       index_->search(user.col(t).data(), k, nearest.data(), squared.data());  // contiguous
-      Eigen::Ref<Vector> answer = out.col(t);
+      FrameOut answer = out.col(t);
       answer = responder_.col(nearest[0]);
       for (std::size_t i = 1; i < nearest.size(); ++i) answer += responder_.col(nearest[i]);
       if (k > 1) answer /= static_cast<double>(k);
