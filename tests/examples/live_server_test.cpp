@@ -79,12 +79,7 @@ class Client {
     fd_ = -1;
   }
   void send_bytes(std::span<const std::uint8_t> bytes) {
-    std::size_t done = 0;
-    while (done < bytes.size()) {
-      const ssize_t n = ::send(fd_, bytes.data() + done, bytes.size() - done, MSG_NOSIGNAL);
-      ASSERT_GT(n, 0) << "send failed";
-      done += static_cast<std::size_t>(n);
-    }
+    ASSERT_TRUE(support::send_all(fd_, bytes)) << "send failed";
   }
   std::array<std::uint8_t, duet_live::request_bytes> request(std::uint32_t seq,
                                                              const duet::KinectPacket& p) {
@@ -99,23 +94,14 @@ class Client {
   }
   void send_frame(std::uint32_t seq, duet::Index t) { send_bytes(request(seq, t)); }
 
-  bool read_exact(std::uint8_t* p, std::size_t n) {
-    std::size_t done = 0;
-    while (done < n) {
-      const ssize_t r = ::recv(fd_, p + done, n - done, 0);
-      if (r <= 0) return false;
-      done += static_cast<std::size_t>(r);
-    }
-    return true;
-  }
   std::optional<Reply> read_reply() {
     std::array<std::uint8_t, duet_live::header_bytes> h;
-    if (!read_exact(h.data(), h.size())) return {};
+    if (!support::recv_exact(fd_, h)) return {};
     const auto header = duet_live::decode_reply_header(h);
     if (!header) return {};
     std::vector<std::uint8_t> body(duet_live::reply_bytes(header->count));
     std::copy(h.begin(), h.end(), body.begin());
-    if (!read_exact(body.data() + h.size(), body.size() - h.size())) return {};
+    if (!support::recv_exact(fd_, std::span(body).subspan(h.size()))) return {};
     Reply r{*header, {}};
     for (std::size_t i = 0; i < header->count; ++i)
       r.values.push_back(duet_live::reply_value(body.data(), i));

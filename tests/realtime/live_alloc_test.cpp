@@ -56,37 +56,18 @@ class RawClient {
     if (fd_ >= 0) ::close(fd_);
     fd_ = -1;
   }
-  bool send(std::span<const std::uint8_t> bytes) noexcept {
-    std::size_t done = 0;
-    while (done < bytes.size()) {
-      const ssize_t n = ::send(fd_, bytes.data() + done, bytes.size() - done, MSG_NOSIGNAL);
-      if (n <= 0) return false;
-      done += static_cast<std::size_t>(n);
-    }
-    return true;
-  }
+  bool send(std::span<const std::uint8_t> bytes) noexcept { return support::send_all(fd_, bytes); }
   // Reads one whole reply into `buffer`; its sequence number, or -1 for none.
   std::int64_t read_reply(std::span<std::uint8_t> buffer) noexcept {
-    if (!read_exact(buffer.first(duet_live::header_bytes))) return -1;
+    if (!support::recv_exact(fd_, buffer.first(duet_live::header_bytes))) return -1;
     const auto header = duet_live::decode_reply_header(buffer.first(duet_live::header_bytes));
     if (!header || duet_live::reply_bytes(header->count) > buffer.size()) return -1;
-    if (!read_exact(buffer.subspan(duet_live::header_bytes,
-                                   duet_live::reply_bytes(header->count) - duet_live::header_bytes)))
-      return -1;
+    const std::size_t body = duet_live::reply_bytes(header->count) - duet_live::header_bytes;
+    if (!support::recv_exact(fd_, buffer.subspan(duet_live::header_bytes, body))) return -1;
     return header->sequence;
   }
 
  private:
-  bool read_exact(std::span<std::uint8_t> bytes) noexcept {
-    std::size_t done = 0;
-    while (done < bytes.size()) {
-      const ssize_t n = ::recv(fd_, bytes.data() + done, bytes.size() - done, 0);
-      if (n <= 0) return false;
-      done += static_cast<std::size_t>(n);
-    }
-    return true;
-  }
-
   std::uint16_t port_;
   int fd_ = -1;
 };
