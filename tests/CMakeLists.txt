@@ -78,6 +78,20 @@ if(TARGET duet::store)  # the behavior store, when SQLite is installed
   target_sources(duet_unit_tests PRIVATE unit/store/sqlite_store_test.cpp)
   target_link_libraries(duet_unit_tests PRIVATE duet::store)
 endif()
+# A folder of tests/unit at a time: its files include the same headers and instantiate the
+# same templates, which compiling them one by one repeats (the unit-test target took 309 s
+# to build this way and 684 s file by file, g++ -O2 -g1 on two cores). Each file keeps its
+# names in a namespace named after it, so files compiled together cannot collide.
+# DUET_UNITY_TESTS=OFF compiles them one by one, for a quick rebuild of one edited file.
+if(DUET_UNITY_TESTS)
+  get_target_property(unit_sources duet_unit_tests SOURCES)
+  foreach(source IN LISTS unit_sources)
+    get_filename_component(folder "${source}" DIRECTORY)
+    get_filename_component(folder "${folder}" NAME)
+    set_source_files_properties("${source}" PROPERTIES UNITY_GROUP "${folder}")
+  endforeach()
+  set_target_properties(duet_unit_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+endif()
 gtest_discover_tests(duet_unit_tests DISCOVERY_TIMEOUT 60)
 
 # Real-time executables: every translation unit agrees on EIGEN_RUNTIME_NO_MALLOC (an ODR

@@ -7,7 +7,7 @@
 #include <numeric>
 #include <vector>
 
-namespace {
+namespace kd_tree_test {
 
 // Brute-force oracle: squared distances of the k nearest, ascending.
 std::vector<double> oracle(const duet::Matrix& points, const duet::Vector& q, duet::Index k) {
@@ -92,4 +92,4 @@ TEST(NeighborCacheTest, SmallSetsAreCachedWhole) {
   EXPECT_EQ(cache.refreshes, 1);
 }
 
-}  // namespace
+}  // namespace kd_tree_test

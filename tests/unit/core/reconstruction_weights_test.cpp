@@ -6,7 +6,7 @@
 
 #include <numeric>
 
-namespace {
+namespace reconstruction_weights_test {
 
 struct Case {
   duet::Matrix points;
@@ -77,4 +77,4 @@ TEST(ReconstructionWeightsTest, ExactMatchGetsAllTheWeight) {
   EXPECT_EQ(w.tail(4).squaredNorm(), 0.0);
 }
 
-}  // namespace
+}  // namespace reconstruction_weights_test

@@ -4,7 +4,7 @@
 
 #include <limits>
 
-namespace {
+namespace recording_test {
 
 duet::Demonstration small_demo(duet::Index frames = 10) {
   duet::Demonstration d;
@@ -86,4 +86,4 @@ TEST(RetimeTest, KeepsEndpointsAndScalesLength) {
   EXPECT_TRUE(support::throws_with([&] { (void)duet::retime(r, 0.0); }, {"speed is 0"}));
 }
 
-}  // namespace
+}  // namespace recording_test

@@ -5,7 +5,7 @@
 
 #include <numbers>
 
-namespace {
+namespace data_test {
 
 TEST(ManifoldsTest, PointsLieOnTheirSurfaces) {
   const duet::ManifoldSample roll = duet::swiss_roll({.points = 500, .seed = 3});
@@ -69,4 +69,4 @@ TEST(ArmMirroringTest, ParametersShapeTheTake) {
                                    {"ArmMirroringParams::speed is -1"}));
 }
 
-}  // namespace
+}  // namespace data_test

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-namespace {
+namespace scenarios_test {
 
 constexpr double degree = std::numbers::pi / 180.0;
 
@@ -400,4 +400,4 @@ TEST(ScenarioLearnabilityTest, DefenseLinearAndWindowedLinear) {
   report_learnability("defense", duet::defense({.seed = 1}), duet::defense({.seed = 2}));
 }
 
-}  // namespace
+}  // namespace scenarios_test

@@ -3,7 +3,7 @@
 
 #include <support/support.hpp>
 
-namespace {
+namespace linear_expander_test {
 
 // Over a PCA embedding the least-squares affine map is PCA's own inverse: the residuals of
 // the frames are orthogonal to the retained components, so the fit recovers μ + s ⊙ (C·y).
@@ -36,4 +36,4 @@ TEST(LinearExpanderTest, RejectsBadInput) {
                                    {"LinearExpander::fit"}));
 }
 
-}  // namespace
+}  // namespace linear_expander_test

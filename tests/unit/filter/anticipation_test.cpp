@@ -13,7 +13,7 @@
 #include <cstdint>
 #include <limits>
 
-namespace {
+namespace anticipation_test {
 
 using duet::Anticipation;
 using duet::Index;
@@ -223,4 +223,4 @@ TEST(AnticipationTest, BadParamsAndRecordingsThrowNamingTheField) {
   EXPECT_TRUE(support::throws_with([&] { (void)Anticipation().apply(empty); }, {"empty"}));
 }
 
-}  // namespace
+}  // namespace anticipation_test

@@ -16,7 +16,7 @@
 #include <numbers>
 #include <vector>
 
-namespace {
+namespace arcs_test {
 
 using duet::Arcs;
 using duet::Index;
@@ -180,4 +180,4 @@ TEST(ArcsTest, BadParamsAndRecordingsThrowNamingTheField) {
   EXPECT_TRUE(support::throws_with([&] { (void)Arcs().apply(bad); }, {"NaN or Inf in frame 9"}));
 }
 
-}  // namespace
+}  // namespace arcs_test

@@ -22,7 +22,7 @@
 #include <utility>
 #include <vector>
 
-namespace {
+namespace body_frame_test {
 
 using duet::BodyFrameParams;
 using duet::Index;
@@ -444,4 +444,4 @@ TEST(BodyFrameHhi, PairOneStopsStandingOut) {
         p, w, body.at(p));
 }
 
-}  // namespace
+}  // namespace body_frame_test

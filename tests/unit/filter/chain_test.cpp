@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-namespace {
+namespace chain_test {
 
 using duet::AnyTrajectoryFilter;
 using duet::Index;
@@ -97,4 +97,4 @@ TEST(FilterChainTest, TheSameChainOnTheKinectSkeletonStaysWithinItsLimits) {
   EXPECT_GT((shaped.frames - take.user.frames).cwiseAbs().maxCoeff(), 0.05);  // it did act
 }
 
-}  // namespace
+}  // namespace chain_test

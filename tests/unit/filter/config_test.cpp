@@ -11,7 +11,7 @@
 #include <fstream>
 #include <string>
 
-namespace {
+namespace config_test {
 
 // Runs `text` through the loader and expects a duet::FormatError containing every fragment.
 ::testing::AssertionResult rejects(const std::string& text,
@@ -195,4 +195,4 @@ TEST(FilterConfigTest, ReadsAFileAndReportsAMissingOne) {
       [&] { (void)duet::read_filter_config(path); }, {"cannot open", "duet_config_test.toml"}));
 }
 
-}  // namespace
+}  // namespace config_test

@@ -15,7 +15,7 @@
 #include <numbers>
 #include <vector>
 
-namespace {
+namespace denoise_test {
 
 using duet::Denoise;
 using duet::Index;
@@ -170,4 +170,4 @@ TEST(DenoiseTest, BadParamsAndRecordingsThrowNamingTheField) {
                                    {"NaN or Inf in frame 3"}));
 }
 
-}  // namespace
+}  // namespace denoise_test

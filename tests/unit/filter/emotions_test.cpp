@@ -20,7 +20,7 @@
 #include <type_traits>
 #include <vector>
 
-namespace {
+namespace emotions_test {
 
 using duet::Anger;
 using duet::Happiness;
@@ -606,4 +606,4 @@ TEST(EmotionsTest, MeasuresHaveClosedForms) {
                                    {"role_trajectory", "head_yaw"}));
 }
 
-}  // namespace
+}  // namespace emotions_test

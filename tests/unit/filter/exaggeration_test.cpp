@@ -14,7 +14,7 @@
 #include <limits>
 #include <type_traits>
 
-namespace {
+namespace exaggeration_test {
 
 using duet::Exaggeration;
 using duet::Index;
@@ -104,4 +104,4 @@ TEST(ExaggerationTest, BadSettingsAndPointsAreNamed) {
       {"points holds NaN or Inf in frame 3"}));
 }
 
-}  // namespace
+}  // namespace exaggeration_test

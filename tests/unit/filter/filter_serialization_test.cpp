@@ -17,7 +17,7 @@
 #include <support/model_files.hpp>
 #include <support/support.hpp>
 
-namespace {
+namespace filter_serialization_test {
 
 using support::Bytes;
 using support::rechecksum;
@@ -203,4 +203,4 @@ TEST(FilterSerializationTest, BadSettingsAndUserFiltersAreRefused) {
        "(expected Exaggeration or a PostureChain of them)"}));
 }
 
-}  // namespace
+}  // namespace filter_serialization_test

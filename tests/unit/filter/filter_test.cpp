@@ -8,7 +8,7 @@
 #include <tuple>
 #include <type_traits>
 
-namespace {
+namespace filter_test {
 
 // A frame filter with state: adds the number of frames seen since the last reset.
 struct Counter : duet::Pipeable {
@@ -173,4 +173,4 @@ TEST(FilterTest, RequireBodyNamesTheMismatch) {
   EXPECT_NO_THROW(duet::detail::require_body(ramp(7, 2), duet::JointMap{}, "F::apply"));
 }
 
-}  // namespace
+}  // namespace filter_test

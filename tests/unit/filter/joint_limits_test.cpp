@@ -16,7 +16,7 @@
 #include <limits>
 #include <numbers>
 
-namespace {
+namespace joint_limits_test {
 
 using duet::Index;
 using duet::JointLimits;
@@ -198,4 +198,4 @@ TEST(JointLimitsTest, BadSettingsAreNamed) {
       {"frames have 24 channels"}));
 }
 
-}  // namespace
+}  // namespace joint_limits_test

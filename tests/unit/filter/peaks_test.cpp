@@ -12,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-namespace {
+namespace peaks_test {
 
 using duet::Index;
 using duet::Peak;
@@ -205,4 +205,4 @@ TEST(PeaksTest, BadInputIsRejected) {
       {"find_peaks", "PeakParams::min_prominence is -0.1", ">= 0"}));
 }
 
-}  // namespace
+}  // namespace peaks_test

@@ -14,7 +14,7 @@
 #include <limits>
 #include <vector>
 
-namespace {
+namespace secondary_action_test {
 
 using duet::Index;
 using duet::Matrix;
@@ -228,4 +228,4 @@ TEST(SecondaryActionTest, BadParamsAndRecordingsThrowNamingTheField) {
                                    {"SecondaryAction::apply", "24 channels", "joint map has 26"}));
 }
 
-}  // namespace
+}  // namespace secondary_action_test

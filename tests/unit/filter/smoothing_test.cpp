@@ -19,7 +19,7 @@
 #include <numbers>
 #include <type_traits>
 
-namespace {
+namespace smoothing_test {
 
 using duet::Index;
 using duet::Matrix;
@@ -257,4 +257,4 @@ TEST(SmoothingTest, BadSettingsAreNamed) {
                                    {"OneEuro::prepare", "frame size is -1"}));
 }
 
-}  // namespace
+}  // namespace smoothing_test

@@ -17,7 +17,7 @@
 #include <limits>
 #include <vector>
 
-namespace {
+namespace spline_test {
 
 using duet::AkimaSpline;
 using duet::CatmullRomSpline;
@@ -493,4 +493,4 @@ TEST(SplineTest, BadSettingsAreRejectedNamingTheField) {
   EXPECT_NO_THROW(CubicSpline(x, y, SplineEnd::Natural, nan, nan));
 }
 
-}  // namespace
+}  // namespace spline_test

@@ -21,7 +21,7 @@
 #include <string_view>
 #include <vector>
 
-namespace {
+namespace bvh_test {
 
 namespace fs = std::filesystem;
 using duet::BvhChannel;
@@ -402,4 +402,4 @@ TEST(BvhTest, CmuFilesRoundTripExactlyThroughFiles) {
                                    {"read_bvh", "missing.bvh", "is not a readable file"}));
 }
 
-}  // namespace
+}  // namespace bvh_test

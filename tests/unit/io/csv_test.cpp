@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-namespace {
+namespace csv_test {
 
 namespace fs = std::filesystem;
 using duet::CsvOptions;
@@ -219,4 +219,4 @@ TEST(CsvTest, WriterRefusesWhatTheReaderWouldNotReadBack) {
                                    {"write_csv: cannot open '/nonexistent/dir/x.csv'"}));
 }
 
-}  // namespace
+}  // namespace csv_test

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-namespace {
+namespace hhi_test {
 
 namespace fs = std::filesystem;
 using duet::FormatError;
@@ -406,4 +406,4 @@ TEST(HhiData, TheTruncatedPairIsReportedOrTrimmedTo44Frames) {
   EXPECT_EQ(swapped.user.frames, d.responder.frames);
 }
 
-}  // namespace
+}  // namespace hhi_test

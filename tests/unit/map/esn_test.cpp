@@ -11,7 +11,7 @@
 #include <cmath>
 #include <vector>
 
-namespace {
+namespace esn_test {
 
 using duet::Index;
 using duet::Matrix;
@@ -356,4 +356,4 @@ TEST(EsnTest, CancellingTheSearchLeavesTheEsnAsItWas) {
   EXPECT_EQ(esn.report().validation_error, first.validation_error);
 }
 
-}  // namespace
+}  // namespace esn_test

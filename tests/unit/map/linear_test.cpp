@@ -4,7 +4,7 @@
 
 #include <vector>
 
-namespace {
+namespace linear_test {
 
 TEST(LinearTest, RecoversAnAffineMapExactly) {
   const duet::Matrix w = support::normal(3, 4, 31);
@@ -57,10 +57,6 @@ TEST(LinearTest, RejectsBadInput) {
   EXPECT_TRUE(support::throws_with([&] { duet::Linear{}.fit(none, none); }, {"no sequences"}));
 }
 
-}  // namespace
-
-namespace {
-
 // Two sequences per "person": a map y = W·x + noise whose noise makes small λ overfit when
 // inputs are many and frames few; grouped cross-validation picks a λ whose held-out error is
 // the grid's smallest, and the final fit equals a plain ridge fit with that λ.
@@ -111,4 +107,4 @@ TEST(LinearTest, RidgeGridNeedsPositiveValuesAndTwoSequences) {
                                    {"at least 2 sequences"}));
 }
 
-}  // namespace
+}  // namespace linear_test

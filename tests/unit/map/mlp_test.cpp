@@ -14,7 +14,7 @@
 #include <cmath>
 #include <vector>
 
-namespace {
+namespace mlp_test {
 
 using duet::Index;
 using duet::Matrix;
@@ -383,4 +383,4 @@ TEST(MlpTest, RejectsBadSettingsAndData) {
   EXPECT_NO_THROW(Mlp{{.max_epochs = 2}}.fit(single, single));
 }
 
-}  // namespace
+}  // namespace mlp_test

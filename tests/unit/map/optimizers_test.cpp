@@ -7,7 +7,7 @@
 #include <cmath>
 #include <vector>
 
-namespace {
+namespace optimizers_test {
 
 using duet::Index;
 using duet::Matrix;
@@ -169,4 +169,4 @@ TEST(OptimizersTest, RejectBadSettings) {
   EXPECT_TRUE(support::throws_with([] { duet::detail::Lbfgs(0); }, {"n is 0"}));
 }
 
-}  // namespace
+}  // namespace optimizers_test

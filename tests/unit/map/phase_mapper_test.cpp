@@ -22,7 +22,7 @@
 #include <utility>
 #include <vector>
 
-namespace {
+namespace phase_mapper_test {
 
 using duet::Index;
 using duet::Matrix;
@@ -1150,4 +1150,4 @@ TEST(PhaseMapperTest, TheBlendIsDeterministic) {
   EXPECT_TRUE(same_run(run(a, s, x), run(b, x)));
 }
 
-}  // namespace
+}  // namespace phase_mapper_test

@@ -15,7 +15,7 @@
 #include <numbers>
 #include <vector>
 
-namespace {
+namespace template_test {
 
 using duet::Index;
 using duet::Matrix;
@@ -438,4 +438,4 @@ TEST(TemplateTest, TheResolutionSurvivesARoundTrip) {
       [&] { (void)duet::from_bytes<duet::Template>(bad); }, {"Params::resolution is 1.5"}));
 }
 
-}  // namespace
+}  // namespace template_test

@@ -26,7 +26,7 @@
 #include <cmath>
 #include <limits>
 
-namespace {
+namespace filtered_model_test {
 
 using duet::Index;
 using duet::Matrix;
@@ -304,4 +304,4 @@ TEST(FilteredModelTest, FiltersThatChangeTheShapeThrowAndLeaveTheModelAsItWas) {
   EXPECT_EQ(tight_limits().limit_violations(model.respond(user()).frames), 0);
 }
 
-}  // namespace
+}  // namespace filtered_model_test

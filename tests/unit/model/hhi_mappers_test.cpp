@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-namespace {
+namespace hhi_mappers_test {
 
 constexpr duet::Index scored_from = 9;  // once a window of 10 is full
 
@@ -85,4 +85,4 @@ TEST(HhiMappersTest, WithinAPairMlpAndEsnBeatTheMeanPose) {
   EXPECT_LT(average[Esn], average[MeanPose]);
 }
 
-}  // namespace
+}  // namespace hhi_mappers_test

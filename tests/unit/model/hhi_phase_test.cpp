@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-namespace {
+namespace hhi_phase_test {
 
 constexpr duet::Index scored_from = 9;  // as in compare_mappers
 using Model = duet::InteractionModel<duet::Identity, duet::PhaseMapper, duet::LinearExpander>;
@@ -132,4 +132,4 @@ TEST(HhiPhaseTest, ThePhaseIsMonotoneAndReachesTheEndOnEveryDemonstration) {
   EXPECT_GE(reached, 67);
 }
 
-}  // namespace
+}  // namespace hhi_phase_test

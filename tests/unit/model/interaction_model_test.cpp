@@ -11,7 +11,7 @@
 #include <numbers>
 #include <vector>
 
-namespace {
+namespace interaction_model_test {
 
 using Model = duet::InteractionModel<duet::Pca, duet::Windowed<duet::Linear>, duet::KnnExpander>;
 
@@ -163,4 +163,4 @@ TEST(InteractionModelTest, RespondHoldsTheLastOutputOverInvalidFrames) {
   EXPECT_TRUE(response.frames.allFinite());
 }
 
-}  // namespace
+}  // namespace interaction_model_test

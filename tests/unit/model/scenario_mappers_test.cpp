@@ -25,7 +25,7 @@
 #include <functional>
 #include <string>
 
-namespace {
+namespace scenario_mappers_test {
 
 struct Scenario {
   std::string name;
@@ -73,4 +73,4 @@ INSTANTIATE_TEST_SUITE_P(
                  0.6003, 0.1721, 0.6963}),
     [](const ::testing::TestParamInfo<Scenario>& param_info) { return param_info.param.name; });
 
-}  // namespace
+}  // namespace scenario_mappers_test

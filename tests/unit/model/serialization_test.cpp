@@ -29,7 +29,7 @@
 #include <limits>
 #include <vector>
 
-namespace {
+namespace serialization_test {
 
 using support::Bytes;
 using support::find_u64;
@@ -294,8 +294,6 @@ TEST(SerializationTest, FiltersRoundTripAndUnknownOnesAreRefused) {
        "(expected JointLimits, MovingMean, OneEuro or FilterChain)"}));
 }
 
-}  // namespace
-
 // An empty Vector is 0×1: its fixed column count is not a size to bound by the bytes left, so
 // it reads back even as the last field (it was refused before, found by the filter tests).
 TEST(SerializationTest, AnEmptyVectorReadsBackAsTheLastField) {
@@ -316,3 +314,5 @@ TEST(SerializationTest, AnEmptyVectorReadsBackAsTheLastField) {
   duet::Matrix m;
   EXPECT_TRUE(support::throws_with<duet::FormatError>([&] { bad(m); }, {"size beyond"}));
 }
+
+}  // namespace serialization_test

@@ -18,7 +18,7 @@
 #include <limits>
 #include <vector>
 
-namespace {
+namespace session_phase_test {
 
 using IdentityModel =
     duet::InteractionModel<duet::Identity, duet::PhaseMapper, duet::LinearExpander>;
@@ -387,4 +387,4 @@ TEST(SessionPhaseTest, UnseenTakeKeepsTracking) {
   EXPECT_GT(phase, 0.9);
 }
 
-}  // namespace
+}  // namespace session_phase_test

@@ -9,7 +9,7 @@
 
 #include <limits>
 
-namespace {
+namespace session_test {
 
 using Model = duet::InteractionModel<duet::Pca, duet::Windowed<duet::Linear>, duet::KnnExpander>;
 
@@ -124,4 +124,4 @@ TEST(SessionTest, NeedsALearnedModel) {
   EXPECT_TRUE(support::throws_with([&] { (void)unlearned.session(); }, {"has not learned"}));
 }
 
-}  // namespace
+}  // namespace session_test

@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-namespace {
+namespace isomap_test {
 
 using duet::Index;
 using duet::Matrix;
@@ -119,8 +119,6 @@ Matrix flat_sheet(Index n, double side, std::uint64_t seed) {
                               .toRotationMatrix();
   return rotation * p;
 }
-
-}  // namespace
 
 TEST(Isomap, RecoversTheArcLengthOfAHelix) {
   // k = 2 on evenly spaced points joins each point to its two curve neighbours, and the end
@@ -461,3 +459,5 @@ TEST(Isomap, DefaultsAreValidAndCopiesAreIndependent) {
   EXPECT_EQ(iso.embedding().cols(), 200);
   EXPECT_EQ(copy.embedding().cols(), 150);
 }
+
+}  // namespace isomap_test

@@ -10,7 +10,7 @@
 #include <cmath>
 #include <limits>
 
-namespace {
+namespace lle_test {
 
 using duet::Index;
 using duet::Lle;
@@ -58,8 +58,6 @@ double spearman_row(const Matrix& a, Index ra, const Matrix& b, Index rb) {
 bool bit_identical(const Matrix& a, const Matrix& b) {
   return a.rows() == b.rows() && a.cols() == b.cols() && (a.array() == b.array()).all();
 }
-
-}  // namespace
 
 TEST(Lle, DefaultParamsAreValid) {
   const Lle lle;
@@ -274,3 +272,5 @@ TEST(Lle, CopiesAreIndependent) {
   EXPECT_EQ(a.embedding().cols(), 200);
   EXPECT_EQ(b.embedding().cols(), 150);
 }
+
+}  // namespace lle_test

@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-namespace {
+namespace manifold_sculpting_test {
 
 using duet::Index;
 using duet::ManifoldSculpting;
@@ -322,4 +322,4 @@ TEST(ManifoldSculpting, DefaultsAreValidAndCopiesAreIndependent) {
   EXPECT_TRUE(original.embedding() == fitted);
 }
 
-}  // namespace
+}  // namespace manifold_sculpting_test

@@ -11,7 +11,7 @@
 #include <cmath>
 #include <vector>
 
-namespace {
+namespace neighborhood_choice_test {
 
 using duet::Index;
 
@@ -96,4 +96,4 @@ TEST(ChooseK, RejectsBadSettings) {
       {"tolerance is -1"}));
 }
 
-}  // namespace
+}  // namespace neighborhood_choice_test

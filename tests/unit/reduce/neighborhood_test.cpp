@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
-namespace {
+namespace neighborhood_test {
 
 using duet::Index;
 using duet::Matrix;
@@ -85,4 +85,4 @@ TEST(ParallelFor, CoversTheRangeOnceAndRethrowsAfterJoining) {
   EXPECT_GE(duet::detail::worker_count(0, 100), 1);
 }
 
-}  // namespace
+}  // namespace neighborhood_test

@@ -25,7 +25,7 @@
 #include <ostream>
 #include <string>
 
-namespace {
+namespace peer_reference_test {
 
 using duet::Matrix;
 using duet::Vector;
@@ -90,4 +90,4 @@ TEST_P(PeerReference, IsomapIsAtLeastAsGoodAsScikitLearn) {
 INSTANTIATE_TEST_SUITE_P(Manifolds, PeerReference, ::testing::ValuesIn(references),
                          [](const auto& test) { return test.param.manifold; });
 
-}  // namespace
+}  // namespace peer_reference_test

@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-namespace {
+namespace quality_test {
 
 using duet::Index;
 using duet::Matrix;
@@ -95,4 +95,4 @@ TEST(Quality, TrustworthinessRejectsBadInput) {
                                    {"neighbors is 0"}));
 }
 
-}  // namespace
+}  // namespace quality_test

@@ -11,7 +11,7 @@
 #include <limits>
 #include <vector>
 
-namespace {
+namespace kinect_test {
 
 using duet::KinectComponent;
 using duet::KinectPacket;
@@ -254,4 +254,4 @@ TEST(KinectSelection, BadEntriesAreRejected) {
       [] { (void)KinectSelection::from_channel_names({"pitch"}); }, {"channel 0"}));
 }
 
-}  // namespace
+}  // namespace kinect_test

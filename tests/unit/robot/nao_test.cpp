@@ -13,7 +13,7 @@
 #include <string_view>
 #include <vector>
 
-namespace {
+namespace nao_test {
 
 // The joints in the order of the CSV (and of NAOqi's "Body" chain in the URDF).
 const std::vector<std::string> csv_order = {
@@ -99,4 +99,4 @@ TEST(NaoDataTest, CompiledNumbersEqualTheCsv) {
   EXPECT_EQ(row, duet::nao_joints.size());
 }
 
-}  // namespace
+}  // namespace nao_test

@@ -23,7 +23,7 @@
 #include <type_traits>
 #include <vector>
 
-namespace {
+namespace sqlite_store_test {
 
 namespace fs = std::filesystem;
 
@@ -484,10 +484,6 @@ TEST_F(SqliteStoreTest, CorruptRowsAreFormatErrors) {
       [&] { (void)store.get("named"); }, {"names 1 of its 2 channels (expected all or none)"}));
 }
 
-}  // namespace
-
-namespace {
-
 using StoredModel = duet::InteractionModel<duet::Pca, duet::Linear, duet::KnnExpander>;
 
 StoredModel learned_model() {
@@ -495,8 +491,6 @@ StoredModel learned_model() {
   model.learn(duet::arm_mirroring());
   return model;
 }
-
-}  // namespace
 
 TEST_F(SqliteStoreTest, LearnedModelsComeBackByTypeAndAnswerTheSame) {
   const StoredModel model = learned_model();
@@ -524,3 +518,5 @@ TEST_F(SqliteStoreTest, LearnedModelsComeBackByTypeAndAnswerTheSame) {
   EXPECT_TRUE(support::throws_with<duet::FormatError>(
       [&] { (void)store.get_model<StoredModel>("damaged"); }, {"model 'damaged'"}));
 }
+
+}  // namespace sqlite_store_test
