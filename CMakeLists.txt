@@ -18,7 +18,7 @@ option(DUET_BUILD_BENCHMARKS "Build duet's Google Benchmarks" ${PROJECT_IS_TOP_L
 option(DUET_BUILD_DOCS "Add the Doxygen 'docs' target" ${PROJECT_IS_TOP_LEVEL})
 option(DUET_INSTALL "Generate duet's install rules" ${PROJECT_IS_TOP_LEVEL})
 option(DUET_WERROR "Treat warnings as errors in duet's own targets" OFF)
-option(DUET_UNITY_TESTS "Compile the unit tests one folder of tests/unit at a time" ON)
+option(DUET_UNITY_TESTS "Build the unit tests as one translation unit per folder of tests/unit (a unity build)" ON)
 option(DUET_BUILD_FUZZERS "Build duet's libFuzzer targets and run each for a bounded time as a test (clang only)" OFF)
 set(DUET_FUZZ_SECONDS 30 CACHE STRING "How long each fuzzer runs as a test, in seconds")
 

@@ -78,11 +78,13 @@ if(TARGET duet::store)  # the behavior store, when SQLite is installed
   target_sources(duet_unit_tests PRIVATE unit/store/sqlite_store_test.cpp)
   target_link_libraries(duet_unit_tests PRIVATE duet::store)
 endif()
-# A folder of tests/unit at a time: its files include the same headers and instantiate the
-# same templates, which compiling them one by one repeats (the unit-test target took 309 s
-# to build this way and 684 s file by file, g++ -O2 -g1 on two cores). Each file keeps its
-# names in a namespace named after it, so files compiled together cannot collide.
-# DUET_UNITY_TESTS=OFF compiles them one by one, for a quick rebuild of one edited file.
+# The unit tests build as one translation unit per folder of tests/unit (a CMake unity
+# build): a folder's files include the same headers and instantiate the same templates, and
+# compiled one by one each file would do that again (the unit-test target took 309 s to build
+# this way and 684 s file by file, g++ -O2 -g1 on two cores). Each file keeps its names in an
+# anonymous namespace inside one named after the file, so their names cannot collide;
+# macros do not leak because the test files define none. DUET_UNITY_TESTS=OFF builds them
+# file by file, for a quick rebuild of one edited file.
 if(DUET_UNITY_TESTS)
   get_target_property(unit_sources duet_unit_tests SOURCES)
   foreach(source IN LISTS unit_sources)

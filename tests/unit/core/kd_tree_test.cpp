@@ -8,6 +8,7 @@
 #include <vector>
 
 namespace kd_tree_test {
+namespace {
 
 // Brute-force oracle: squared distances of the k nearest, ascending.
 std::vector<double> oracle(const duet::Matrix& points, const duet::Vector& q, duet::Index k) {
@@ -92,4 +93,5 @@ TEST(NeighborCacheTest, SmallSetsAreCachedWhole) {
   EXPECT_EQ(cache.refreshes, 1);
 }
 
+}  // namespace
 }  // namespace kd_tree_test

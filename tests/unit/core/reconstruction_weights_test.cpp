@@ -7,6 +7,7 @@
 #include <numeric>
 
 namespace reconstruction_weights_test {
+namespace {
 
 struct Case {
   duet::Matrix points;
@@ -77,4 +78,5 @@ TEST(ReconstructionWeightsTest, ExactMatchGetsAllTheWeight) {
   EXPECT_EQ(w.tail(4).squaredNorm(), 0.0);
 }
 
+}  // namespace
 }  // namespace reconstruction_weights_test

@@ -5,6 +5,7 @@
 #include <limits>
 
 namespace recording_test {
+namespace {
 
 duet::Demonstration small_demo(duet::Index frames = 10) {
   duet::Demonstration d;
@@ -86,4 +87,5 @@ TEST(RetimeTest, KeepsEndpointsAndScalesLength) {
   EXPECT_TRUE(support::throws_with([&] { (void)duet::retime(r, 0.0); }, {"speed is 0"}));
 }
 
+}  // namespace
 }  // namespace recording_test

@@ -6,6 +6,7 @@
 #include <numbers>
 
 namespace data_test {
+namespace {
 
 TEST(ManifoldsTest, PointsLieOnTheirSurfaces) {
   const duet::ManifoldSample roll = duet::swiss_roll({.points = 500, .seed = 3});
@@ -69,4 +70,5 @@ TEST(ArmMirroringTest, ParametersShapeTheTake) {
                                    {"ArmMirroringParams::speed is -1"}));
 }
 
+}  // namespace
 }  // namespace data_test

@@ -15,6 +15,7 @@
 #include <vector>
 
 namespace scenarios_test {
+namespace {
 
 constexpr double degree = std::numbers::pi / 180.0;
 
@@ -400,4 +401,5 @@ TEST(ScenarioLearnabilityTest, DefenseLinearAndWindowedLinear) {
   report_learnability("defense", duet::defense({.seed = 1}), duet::defense({.seed = 2}));
 }
 
+}  // namespace
 }  // namespace scenarios_test

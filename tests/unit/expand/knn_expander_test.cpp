@@ -4,6 +4,7 @@
 #include <support/support.hpp>
 
 namespace knn_expander_test {
+namespace {
 
 TEST(KnnExpanderTest, ExactOnTrainingPoints) {
   const duet::Matrix low = support::normal(3, 200, 21);
@@ -167,4 +168,5 @@ TEST(NeighborProjectorTest, ProjectsAFlatManifoldLinearly) {
   EXPECT_MATRIX_NEAR(y, c, 0.0, 1e-6);
 }
 
+}  // namespace
 }  // namespace knn_expander_test

@@ -4,6 +4,7 @@
 #include <support/support.hpp>
 
 namespace linear_expander_test {
+namespace {
 
 // Over a PCA embedding the least-squares affine map is PCA's own inverse: the residuals of
 // the frames are orthogonal to the retained components, so the fit recovers μ + s ⊙ (C·y).
@@ -36,4 +37,5 @@ TEST(LinearExpanderTest, RejectsBadInput) {
                                    {"LinearExpander::fit"}));
 }
 
+}  // namespace
 }  // namespace linear_expander_test

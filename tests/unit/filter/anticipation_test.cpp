@@ -14,6 +14,7 @@
 #include <limits>
 
 namespace anticipation_test {
+namespace {
 
 using duet::Anticipation;
 using duet::Index;
@@ -223,4 +224,5 @@ TEST(AnticipationTest, BadParamsAndRecordingsThrowNamingTheField) {
   EXPECT_TRUE(support::throws_with([&] { (void)Anticipation().apply(empty); }, {"empty"}));
 }
 
+}  // namespace
 }  // namespace anticipation_test

@@ -17,6 +17,7 @@
 #include <vector>
 
 namespace arcs_test {
+namespace {
 
 using duet::Arcs;
 using duet::Index;
@@ -180,4 +181,5 @@ TEST(ArcsTest, BadParamsAndRecordingsThrowNamingTheField) {
   EXPECT_TRUE(support::throws_with([&] { (void)Arcs().apply(bad); }, {"NaN or Inf in frame 9"}));
 }
 
+}  // namespace
 }  // namespace arcs_test

@@ -23,6 +23,7 @@
 #include <vector>
 
 namespace body_frame_test {
+namespace {
 
 using duet::BodyFrameParams;
 using duet::Index;
@@ -444,4 +445,5 @@ TEST(BodyFrameHhi, PairOneStopsStandingOut) {
         p, w, body.at(p));
 }
 
+}  // namespace
 }  // namespace body_frame_test

@@ -21,6 +21,7 @@
 #include <vector>
 
 namespace chain_test {
+namespace {
 
 using duet::AnyTrajectoryFilter;
 using duet::Index;
@@ -97,4 +98,5 @@ TEST(FilterChainTest, TheSameChainOnTheKinectSkeletonStaysWithinItsLimits) {
   EXPECT_GT((shaped.frames - take.user.frames).cwiseAbs().maxCoeff(), 0.05);  // it did act
 }
 
+}  // namespace
 }  // namespace chain_test

@@ -12,6 +12,7 @@
 #include <string>
 
 namespace config_test {
+namespace {
 
 // Runs `text` through the loader and expects a duet::FormatError containing every fragment.
 ::testing::AssertionResult rejects(const std::string& text,
@@ -195,4 +196,5 @@ TEST(FilterConfigTest, ReadsAFileAndReportsAMissingOne) {
       [&] { (void)duet::read_filter_config(path); }, {"cannot open", "duet_config_test.toml"}));
 }
 
+}  // namespace
 }  // namespace config_test

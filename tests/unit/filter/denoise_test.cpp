@@ -16,6 +16,7 @@
 #include <vector>
 
 namespace denoise_test {
+namespace {
 
 using duet::Denoise;
 using duet::Index;
@@ -170,4 +171,5 @@ TEST(DenoiseTest, BadParamsAndRecordingsThrowNamingTheField) {
                                    {"NaN or Inf in frame 3"}));
 }
 
+}  // namespace
 }  // namespace denoise_test

@@ -21,6 +21,7 @@
 #include <vector>
 
 namespace emotions_test {
+namespace {
 
 using duet::Anger;
 using duet::Happiness;
@@ -606,4 +607,5 @@ TEST(EmotionsTest, MeasuresHaveClosedForms) {
                                    {"role_trajectory", "head_yaw"}));
 }
 
+}  // namespace
 }  // namespace emotions_test

@@ -15,6 +15,7 @@
 #include <type_traits>
 
 namespace exaggeration_test {
+namespace {
 
 using duet::Exaggeration;
 using duet::Index;
@@ -104,4 +105,5 @@ TEST(ExaggerationTest, BadSettingsAndPointsAreNamed) {
       {"points holds NaN or Inf in frame 3"}));
 }
 
+}  // namespace
 }  // namespace exaggeration_test

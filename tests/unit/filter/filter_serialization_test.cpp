@@ -18,6 +18,7 @@
 #include <support/support.hpp>
 
 namespace filter_serialization_test {
+namespace {
 
 using support::Bytes;
 using support::rechecksum;
@@ -203,4 +204,5 @@ TEST(FilterSerializationTest, BadSettingsAndUserFiltersAreRefused) {
        "(expected Exaggeration or a PostureChain of them)"}));
 }
 
+}  // namespace
 }  // namespace filter_serialization_test

@@ -9,6 +9,7 @@
 #include <type_traits>
 
 namespace filter_test {
+namespace {
 
 // A frame filter with state: adds the number of frames seen since the last reset.
 struct Counter : duet::Pipeable {
@@ -173,4 +174,5 @@ TEST(FilterTest, RequireBodyNamesTheMismatch) {
   EXPECT_NO_THROW(duet::detail::require_body(ramp(7, 2), duet::JointMap{}, "F::apply"));
 }
 
+}  // namespace
 }  // namespace filter_test

@@ -17,6 +17,7 @@
 #include <numbers>
 
 namespace joint_limits_test {
+namespace {
 
 using duet::Index;
 using duet::JointLimits;
@@ -198,4 +199,5 @@ TEST(JointLimitsTest, BadSettingsAreNamed) {
       {"frames have 24 channels"}));
 }
 
+}  // namespace
 }  // namespace joint_limits_test

@@ -13,6 +13,7 @@
 #include <vector>
 
 namespace peaks_test {
+namespace {
 
 using duet::Index;
 using duet::Peak;
@@ -205,4 +206,5 @@ TEST(PeaksTest, BadInputIsRejected) {
       {"find_peaks", "PeakParams::min_prominence is -0.1", ">= 0"}));
 }
 
+}  // namespace
 }  // namespace peaks_test

@@ -15,6 +15,7 @@
 #include <vector>
 
 namespace secondary_action_test {
+namespace {
 
 using duet::Index;
 using duet::Matrix;
@@ -228,4 +229,5 @@ TEST(SecondaryActionTest, BadParamsAndRecordingsThrowNamingTheField) {
                                    {"SecondaryAction::apply", "24 channels", "joint map has 26"}));
 }
 
+}  // namespace
 }  // namespace secondary_action_test

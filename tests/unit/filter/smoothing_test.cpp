@@ -20,6 +20,7 @@
 #include <type_traits>
 
 namespace smoothing_test {
+namespace {
 
 using duet::Index;
 using duet::Matrix;
@@ -257,4 +258,5 @@ TEST(SmoothingTest, BadSettingsAreNamed) {
                                    {"OneEuro::prepare", "frame size is -1"}));
 }
 
+}  // namespace
 }  // namespace smoothing_test

@@ -18,6 +18,7 @@
 #include <vector>
 
 namespace spline_test {
+namespace {
 
 using duet::AkimaSpline;
 using duet::CatmullRomSpline;
@@ -493,4 +494,5 @@ TEST(SplineTest, BadSettingsAreRejectedNamingTheField) {
   EXPECT_NO_THROW(CubicSpline(x, y, SplineEnd::Natural, nan, nan));
 }
 
+}  // namespace
 }  // namespace spline_test

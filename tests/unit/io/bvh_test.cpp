@@ -22,6 +22,7 @@
 #include <vector>
 
 namespace bvh_test {
+namespace {
 
 namespace fs = std::filesystem;
 using duet::BvhChannel;
@@ -402,4 +403,5 @@ TEST(BvhTest, CmuFilesRoundTripExactlyThroughFiles) {
                                    {"read_bvh", "missing.bvh", "is not a readable file"}));
 }
 
+}  // namespace
 }  // namespace bvh_test

@@ -18,6 +18,7 @@
 #include <vector>
 
 namespace csv_test {
+namespace {
 
 namespace fs = std::filesystem;
 using duet::CsvOptions;
@@ -219,4 +220,5 @@ TEST(CsvTest, WriterRefusesWhatTheReaderWouldNotReadBack) {
                                    {"write_csv: cannot open '/nonexistent/dir/x.csv'"}));
 }
 
+}  // namespace
 }  // namespace csv_test

@@ -18,6 +18,7 @@
 #include <vector>
 
 namespace hhi_test {
+namespace {
 
 namespace fs = std::filesystem;
 using duet::FormatError;
@@ -406,4 +407,5 @@ TEST(HhiData, TheTruncatedPairIsReportedOrTrimmedTo44Frames) {
   EXPECT_EQ(swapped.user.frames, d.responder.frames);
 }
 
+}  // namespace
 }  // namespace hhi_test

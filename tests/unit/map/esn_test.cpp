@@ -12,6 +12,7 @@
 #include <vector>
 
 namespace esn_test {
+namespace {
 
 using duet::Index;
 using duet::Matrix;
@@ -356,4 +357,5 @@ TEST(EsnTest, CancellingTheSearchLeavesTheEsnAsItWas) {
   EXPECT_EQ(esn.report().validation_error, first.validation_error);
 }
 
+}  // namespace
 }  // namespace esn_test

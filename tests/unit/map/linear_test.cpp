@@ -5,6 +5,7 @@
 #include <vector>
 
 namespace linear_test {
+namespace {
 
 TEST(LinearTest, RecoversAnAffineMapExactly) {
   const duet::Matrix w = support::normal(3, 4, 31);
@@ -107,4 +108,5 @@ TEST(LinearTest, RidgeGridNeedsPositiveValuesAndTwoSequences) {
                                    {"at least 2 sequences"}));
 }
 
+}  // namespace
 }  // namespace linear_test

@@ -15,6 +15,7 @@
 #include <vector>
 
 namespace mlp_test {
+namespace {
 
 using duet::Index;
 using duet::Matrix;
@@ -383,4 +384,5 @@ TEST(MlpTest, RejectsBadSettingsAndData) {
   EXPECT_NO_THROW(Mlp{{.max_epochs = 2}}.fit(single, single));
 }
 
+}  // namespace
 }  // namespace mlp_test

@@ -8,6 +8,7 @@
 #include <vector>
 
 namespace optimizers_test {
+namespace {
 
 using duet::Index;
 using duet::Matrix;
@@ -169,4 +170,5 @@ TEST(OptimizersTest, RejectBadSettings) {
   EXPECT_TRUE(support::throws_with([] { duet::detail::Lbfgs(0); }, {"n is 0"}));
 }
 
+}  // namespace
 }  // namespace optimizers_test

@@ -23,6 +23,7 @@
 #include <vector>
 
 namespace phase_mapper_test {
+namespace {
 
 using duet::Index;
 using duet::Matrix;
@@ -1150,4 +1151,5 @@ TEST(PhaseMapperTest, TheBlendIsDeterministic) {
   EXPECT_TRUE(same_run(run(a, s, x), run(b, x)));
 }
 
+}  // namespace
 }  // namespace phase_mapper_test

@@ -16,6 +16,7 @@
 #include <vector>
 
 namespace template_test {
+namespace {
 
 using duet::Index;
 using duet::Matrix;
@@ -438,4 +439,5 @@ TEST(TemplateTest, TheResolutionSurvivesARoundTrip) {
       [&] { (void)duet::from_bytes<duet::Template>(bad); }, {"Params::resolution is 1.5"}));
 }
 
+}  // namespace
 }  // namespace template_test

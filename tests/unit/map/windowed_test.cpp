@@ -6,6 +6,7 @@
 #include <vector>
 
 namespace windowed_test {
+namespace {
 
 // y_t = A·x_{t−(w−1)} + b, with the sequence's first frame standing in before its start.
 duet::Matrix delayed(const duet::Matrix& x, const duet::Matrix& a, const duet::Vector& b,
@@ -83,4 +84,5 @@ TEST(WindowedTest, RejectsAWindowLongerThanASequence) {
                                    {"Params::window is 0"}));
 }
 
+}  // namespace
 }  // namespace windowed_test

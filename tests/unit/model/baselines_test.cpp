@@ -9,6 +9,7 @@
 #include <vector>
 
 namespace baselines_test {
+namespace {
 
 TEST(BaselinesTest, MeanJointDistanceAveragesEuclideanJointErrors) {
   duet::Matrix a = duet::Matrix::Zero(6, 3), b = duet::Matrix::Zero(6, 3);
@@ -79,4 +80,5 @@ TEST(BaselinesTest, OracleOfALosslessModelIsTheRecording) {
   EXPECT_MATRIX_NEAR(duet::oracle_response(model, e), demo.responder.frames, 0.0, 1e-9);
 }
 
+}  // namespace
 }  // namespace baselines_test

@@ -27,6 +27,7 @@
 #include <limits>
 
 namespace filtered_model_test {
+namespace {
 
 using duet::Index;
 using duet::Matrix;
@@ -304,4 +305,5 @@ TEST(FilteredModelTest, FiltersThatChangeTheShapeThrowAndLeaveTheModelAsItWas) {
   EXPECT_EQ(tight_limits().limit_violations(model.respond(user()).frames), 0);
 }
 
+}  // namespace
 }  // namespace filtered_model_test

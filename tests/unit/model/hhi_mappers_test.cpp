@@ -23,6 +23,7 @@
 #include <vector>
 
 namespace hhi_mappers_test {
+namespace {
 
 constexpr duet::Index scored_from = 9;  // once a window of 10 is full
 
@@ -85,4 +86,5 @@ TEST(HhiMappersTest, WithinAPairMlpAndEsnBeatTheMeanPose) {
   EXPECT_LT(average[Esn], average[MeanPose]);
 }
 
+}  // namespace
 }  // namespace hhi_mappers_test

@@ -20,6 +20,7 @@
 #include <vector>
 
 namespace hhi_phase_test {
+namespace {
 
 constexpr duet::Index scored_from = 9;  // as in compare_mappers
 using Model = duet::InteractionModel<duet::Identity, duet::PhaseMapper, duet::LinearExpander>;
@@ -132,4 +133,5 @@ TEST(HhiPhaseTest, ThePhaseIsMonotoneAndReachesTheEndOnEveryDemonstration) {
   EXPECT_GE(reached, 67);
 }
 
+}  // namespace
 }  // namespace hhi_phase_test

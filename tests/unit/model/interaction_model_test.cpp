@@ -12,6 +12,7 @@
 #include <vector>
 
 namespace interaction_model_test {
+namespace {
 
 using Model = duet::InteractionModel<duet::Pca, duet::Windowed<duet::Linear>, duet::KnnExpander>;
 
@@ -163,4 +164,5 @@ TEST(InteractionModelTest, RespondHoldsTheLastOutputOverInvalidFrames) {
   EXPECT_TRUE(response.frames.allFinite());
 }
 
+}  // namespace
 }  // namespace interaction_model_test

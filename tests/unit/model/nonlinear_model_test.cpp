@@ -16,6 +16,7 @@
 #include <string>
 
 namespace nonlinear_model_test {
+namespace {
 
 static_assert(duet::Reducer<duet::Isomap> && !duet::OutOfSampleReducer<duet::Isomap>);
 static_assert(duet::Reducer<duet::Lle> && !duet::OutOfSampleReducer<duet::Lle>);
@@ -93,4 +94,5 @@ TEST(NonlinearModel, ManifoldSculptingUserSideLearnsAndRunsLive) {
   learns_and_runs_live(duet::ManifoldSculpting{{.k = 14, .dimension = 2}}, 0.1, 0.35);
 }
 
+}  // namespace
 }  // namespace nonlinear_model_test

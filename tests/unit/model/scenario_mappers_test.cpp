@@ -26,6 +26,7 @@
 #include <string>
 
 namespace scenario_mappers_test {
+namespace {
 
 struct Scenario {
   std::string name;
@@ -73,4 +74,5 @@ INSTANTIATE_TEST_SUITE_P(
                  0.6003, 0.1721, 0.6963}),
     [](const ::testing::TestParamInfo<Scenario>& param_info) { return param_info.param.name; });
 
+}  // namespace
 }  // namespace scenario_mappers_test

@@ -30,6 +30,7 @@
 #include <vector>
 
 namespace serialization_test {
+namespace {
 
 using support::Bytes;
 using support::find_u64;
@@ -315,4 +316,5 @@ TEST(SerializationTest, AnEmptyVectorReadsBackAsTheLastField) {
   EXPECT_TRUE(support::throws_with<duet::FormatError>([&] { bad(m); }, {"size beyond"}));
 }
 
+}  // namespace
 }  // namespace serialization_test

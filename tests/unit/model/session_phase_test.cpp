@@ -19,6 +19,7 @@
 #include <vector>
 
 namespace session_phase_test {
+namespace {
 
 using IdentityModel =
     duet::InteractionModel<duet::Identity, duet::PhaseMapper, duet::LinearExpander>;
@@ -387,4 +388,5 @@ TEST(SessionPhaseTest, UnseenTakeKeepsTracking) {
   EXPECT_GT(phase, 0.9);
 }
 
+}  // namespace
 }  // namespace session_phase_test

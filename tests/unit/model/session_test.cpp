@@ -10,6 +10,7 @@
 #include <limits>
 
 namespace session_test {
+namespace {
 
 using Model = duet::InteractionModel<duet::Pca, duet::Windowed<duet::Linear>, duet::KnnExpander>;
 
@@ -124,4 +125,5 @@ TEST(SessionTest, NeedsALearnedModel) {
   EXPECT_TRUE(support::throws_with([&] { (void)unlearned.session(); }, {"has not learned"}));
 }
 
+}  // namespace
 }  // namespace session_test

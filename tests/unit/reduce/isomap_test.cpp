@@ -20,6 +20,7 @@
 #include <vector>
 
 namespace isomap_test {
+namespace {
 
 using duet::Index;
 using duet::Matrix;
@@ -460,4 +461,5 @@ TEST(Isomap, DefaultsAreValidAndCopiesAreIndependent) {
   EXPECT_EQ(copy.embedding().cols(), 150);
 }
 
+}  // namespace
 }  // namespace isomap_test

@@ -11,6 +11,7 @@
 #include <limits>
 
 namespace lle_test {
+namespace {
 
 using duet::Index;
 using duet::Lle;
@@ -273,4 +274,5 @@ TEST(Lle, CopiesAreIndependent) {
   EXPECT_EQ(b.embedding().cols(), 150);
 }
 
+}  // namespace
 }  // namespace lle_test

@@ -20,6 +20,7 @@
 #include <vector>
 
 namespace manifold_sculpting_test {
+namespace {
 
 using duet::Index;
 using duet::ManifoldSculpting;
@@ -322,4 +323,5 @@ TEST(ManifoldSculpting, DefaultsAreValidAndCopiesAreIndependent) {
   EXPECT_TRUE(original.embedding() == fitted);
 }
 
+}  // namespace
 }  // namespace manifold_sculpting_test

@@ -12,6 +12,7 @@
 #include <vector>
 
 namespace neighborhood_choice_test {
+namespace {
 
 using duet::Index;
 
@@ -96,4 +97,5 @@ TEST(ChooseK, RejectsBadSettings) {
       {"tolerance is -1"}));
 }
 
+}  // namespace
 }  // namespace neighborhood_choice_test

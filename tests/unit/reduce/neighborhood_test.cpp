@@ -9,6 +9,7 @@
 #include <vector>
 
 namespace neighborhood_test {
+namespace {
 
 using duet::Index;
 using duet::Matrix;
@@ -85,4 +86,5 @@ TEST(ParallelFor, CoversTheRangeOnceAndRethrowsAfterJoining) {
   EXPECT_GE(duet::detail::worker_count(0, 100), 1);
 }
 
+}  // namespace
 }  // namespace neighborhood_test

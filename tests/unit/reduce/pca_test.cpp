@@ -5,6 +5,7 @@
 #include <Eigen/QR>
 
 namespace pca_test {
+namespace {
 
 // Frames on a known affine subspace: x = b + Q·diag(sd)·z with orthonormal Q and
 // uncorrelated, whitened z, so the variances along Q's columns are exactly sd².
@@ -134,4 +135,5 @@ TEST(PcaTest, RejectsBadInput) {
   EXPECT_TRUE(support::throws_with([&] { duet::Pca{}.fit(nan); }, {"NaN or Inf in frame 3"}));
 }
 
+}  // namespace
 }  // namespace pca_test

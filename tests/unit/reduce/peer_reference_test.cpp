@@ -26,6 +26,7 @@
 #include <string>
 
 namespace peer_reference_test {
+namespace {
 
 using duet::Matrix;
 using duet::Vector;
@@ -90,4 +91,5 @@ TEST_P(PeerReference, IsomapIsAtLeastAsGoodAsScikitLearn) {
 INSTANTIATE_TEST_SUITE_P(Manifolds, PeerReference, ::testing::ValuesIn(references),
                          [](const auto& test) { return test.param.manifold; });
 
+}  // namespace
 }  // namespace peer_reference_test

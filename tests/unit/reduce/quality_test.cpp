@@ -7,6 +7,7 @@
 #include <cmath>
 
 namespace quality_test {
+namespace {
 
 using duet::Index;
 using duet::Matrix;
@@ -95,4 +96,5 @@ TEST(Quality, TrustworthinessRejectsBadInput) {
                                    {"neighbors is 0"}));
 }
 
+}  // namespace
 }  // namespace quality_test

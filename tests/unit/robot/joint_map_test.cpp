@@ -13,6 +13,7 @@
 #include <string>
 
 namespace joint_map_test {
+namespace {
 
 // The role value of a frame: the mean of sign × channel over the role's bindings.
 double role_value(const duet::JointMap& map, duet::Role role, const duet::Vector& frame) {
@@ -160,4 +161,5 @@ TEST(JointMapTest, RejectsBadInputNamingIt) {
   EXPECT_TRUE(support::throws_with([&] { map.exclude(-1); }, {"channel -1"}));
 }
 
+}  // namespace
 }  // namespace joint_map_test

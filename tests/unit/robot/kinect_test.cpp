@@ -12,6 +12,7 @@
 #include <vector>
 
 namespace kinect_test {
+namespace {
 
 using duet::KinectComponent;
 using duet::KinectPacket;
@@ -254,4 +255,5 @@ TEST(KinectSelection, BadEntriesAreRejected) {
       [] { (void)KinectSelection::from_channel_names({"pitch"}); }, {"channel 0"}));
 }
 
+}  // namespace
 }  // namespace kinect_test

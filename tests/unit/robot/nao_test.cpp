@@ -14,6 +14,7 @@
 #include <vector>
 
 namespace nao_test {
+namespace {
 
 // The joints in the order of the CSV (and of NAOqi's "Body" chain in the URDF).
 const std::vector<std::string> csv_order = {
@@ -99,4 +100,5 @@ TEST(NaoDataTest, CompiledNumbersEqualTheCsv) {
   EXPECT_EQ(row, duet::nao_joints.size());
 }
 
+}  // namespace
 }  // namespace nao_test

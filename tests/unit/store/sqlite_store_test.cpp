@@ -24,6 +24,7 @@
 #include <vector>
 
 namespace sqlite_store_test {
+namespace {
 
 namespace fs = std::filesystem;
 
@@ -519,4 +520,5 @@ TEST_F(SqliteStoreTest, LearnedModelsComeBackByTypeAndAnswerTheSame) {
       [&] { (void)store.get_model<StoredModel>("damaged"); }, {"model 'damaged'"}));
 }
 
+}  // namespace
 }  // namespace sqlite_store_test
