@@ -31,7 +31,7 @@ endif()
 
 # The live pair (thesis 4.5, 6.5, 6.7): a loopback TCP server running a Session on Kinect-style
 # packets, and a client that replays a recording and measures latency. Their shared code is in
-# examples/live/, which the server test and the packet fuzzer also use.
+# examples/live/, which the live-server tests and the packet fuzzer also use.
 add_library(duet_live INTERFACE)
 target_include_directories(duet_live INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(duet_live INTERFACE duet::duet Threads::Threads)

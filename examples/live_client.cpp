@@ -12,6 +12,7 @@
 //   live_client --port PORT [--fast] [--repeat 3]
 #include "live/model.hpp"
 #include "live/server.hpp"
+#include "live/socket.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -119,15 +120,7 @@ int main(int argc, char** argv) {
         selection.pack(user.frames.col(static_cast<duet::Index>(i % static_cast<std::size_t>(user.size()))),
                        packet);
         duet_live::encode_request(static_cast<std::uint32_t>(i), now_ns(), packet, request);
-        std::size_t done = 0;
-        while (done < request.size()) {
-          const ssize_t n = ::send(fd, request.data() + done, request.size() - done, MSG_NOSIGNAL);
-          if (n <= 0) {
-            send_failed = true;
-            break;
-          }
-          done += static_cast<std::size_t>(n);
-        }
+        if (!duet_live::send_all(fd, request)) send_failed = true;
         if (!fast) std::this_thread::sleep_until(next += period);
       }
       send_end_ns = now_ns();

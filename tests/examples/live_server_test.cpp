@@ -4,6 +4,7 @@
 // No timings are asserted: every wait polls a count with a generous deadline.
 #include "live/model.hpp"
 #include "live/server.hpp"
+#include "live/socket.hpp"
 
 #include <duet/expand/linear_expander.hpp>
 #include <duet/map/phase_mapper.hpp>
@@ -79,7 +80,7 @@ class Client {
     fd_ = -1;
   }
   void send_bytes(std::span<const std::uint8_t> bytes) {
-    ASSERT_TRUE(support::send_all(fd_, bytes)) << "send failed";
+    ASSERT_TRUE(duet_live::send_all(fd_, bytes)) << "send failed";
   }
   std::array<std::uint8_t, duet_live::request_bytes> request(std::uint32_t seq,
                                                              const duet::KinectPacket& p) {
@@ -96,12 +97,12 @@ class Client {
 
   std::optional<Reply> read_reply() {
     std::array<std::uint8_t, duet_live::header_bytes> h;
-    if (!support::recv_exact(fd_, h)) return {};
+    if (!duet_live::recv_exact(fd_, h)) return {};
     const auto header = duet_live::decode_reply_header(h);
     if (!header) return {};
     std::vector<std::uint8_t> body(duet_live::reply_bytes(header->count));
     std::copy(h.begin(), h.end(), body.begin());
-    if (!support::recv_exact(fd_, std::span(body).subspan(h.size()))) return {};
+    if (!duet_live::recv_exact(fd_, std::span(body).subspan(h.size()))) return {};
     Reply r{*header, {}};
     for (std::size_t i = 0; i < header->count; ++i)
       r.values.push_back(duet_live::reply_value(body.data(), i));

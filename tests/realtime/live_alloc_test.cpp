@@ -8,6 +8,7 @@
 // assert where assertions are on.
 #include "live/model.hpp"
 #include "live/server.hpp"
+#include "live/socket.hpp"
 
 #include <duet/expand/linear_expander.hpp>
 #include <duet/map/phase_mapper.hpp>
@@ -56,14 +57,14 @@ class RawClient {
     if (fd_ >= 0) ::close(fd_);
     fd_ = -1;
   }
-  bool send(std::span<const std::uint8_t> bytes) noexcept { return support::send_all(fd_, bytes); }
+  bool send(std::span<const std::uint8_t> bytes) noexcept { return duet_live::send_all(fd_, bytes); }
   // Reads one whole reply into `buffer`; its sequence number, or -1 for none.
   std::int64_t read_reply(std::span<std::uint8_t> buffer) noexcept {
-    if (!support::recv_exact(fd_, buffer.first(duet_live::header_bytes))) return -1;
+    if (!duet_live::recv_exact(fd_, buffer.first(duet_live::header_bytes))) return -1;
     const auto header = duet_live::decode_reply_header(buffer.first(duet_live::header_bytes));
     if (!header || duet_live::reply_bytes(header->count) > buffer.size()) return -1;
     const std::size_t body = duet_live::reply_bytes(header->count) - duet_live::header_bytes;
-    if (!support::recv_exact(fd_, buffer.subspan(duet_live::header_bytes, body))) return -1;
+    if (!duet_live::recv_exact(fd_, buffer.subspan(duet_live::header_bytes, body))) return -1;
     return header->sequence;
   }
 

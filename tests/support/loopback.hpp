@@ -1,7 +1,6 @@
 #pragma once
 
-// Test-only: a client socket to a server on 127.0.0.1, and whole-buffer sends and receives,
-// as the live-server tests use them.
+// Test-only: a client socket to a server on 127.0.0.1, as the live-server tests use it.
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -10,9 +9,7 @@
 #include <sys/time.h>
 #include <unistd.h>
 
-#include <cstddef>
 #include <cstdint>
-#include <span>
 
 namespace support {
 
@@ -41,30 +38,6 @@ inline Connection connect_loopback(std::uint16_t port, int receive_buffer = 0) n
   addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   c.connected = ::connect(c.fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) == 0;
   return c;
-}
-
-/// Sends all of `bytes` on `fd` (never raising SIGPIPE); false if a send failed or the peer
-/// is gone. Allocates nothing.
-inline bool send_all(int fd, std::span<const std::uint8_t> bytes) noexcept {
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::send(fd, bytes.data() + done, bytes.size() - done, MSG_NOSIGNAL);
-    if (n <= 0) return false;
-    done += static_cast<std::size_t>(n);
-  }
-  return true;
-}
-
-/// Fills all of `bytes` from `fd`; false if the peer closed, a read failed or timed out first.
-/// Allocates nothing.
-inline bool recv_exact(int fd, std::span<std::uint8_t> bytes) noexcept {
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::recv(fd, bytes.data() + done, bytes.size() - done, 0);
-    if (n <= 0) return false;
-    done += static_cast<std::size_t>(n);
-  }
-  return true;
 }
 
 }  // namespace support
