@@ -4,6 +4,7 @@
 /// @brief duet::LinearExpander: from a low-dimensional point back to a frame by one affine map.
 
 #include <duet/core/detail/archive.hpp>
+#include <duet/core/detail/lazy.hpp>
 #include <duet/core/concepts.hpp>
 #include <duet/core/detail/affine_least_squares.hpp>
 #include <duet/core/recording.hpp>
@@ -34,6 +35,7 @@ class LinearExpander {
   /// @param low d×N low-dimensional training points
   /// @param high D×N frames, column j belonging to point j
   /// @throws duet::InvalidArgument for empty, non-finite or mismatched input
+  template <detail::Lazy = void>
   void fit(FramesIn low, FramesIn high) {
     constexpr const char* where = "LinearExpander::fit";
     detail::require_frames(low, where, "low-dimensional points");

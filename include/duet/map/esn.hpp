@@ -5,6 +5,7 @@
 /// its own settings by validation.
 
 #include <duet/core/detail/archive.hpp>
+#include <duet/core/detail/lazy.hpp>
 #include <duet/core/concepts.hpp>
 #include <duet/core/detail/parallel.hpp>
 #include <duet/core/error.hpp>
@@ -155,7 +156,8 @@ inline EsnCsr esn_recurrent(Index n, double connectivity, std::uint64_t seed) {
 
 /// The largest |eigenvalue| of W: dense QR iterations up to 64 units, Spectra's restarted
 /// Arnoldi on the sparse product above (falling back to the dense solver if it fails).
-inline double esn_spectral_radius(const EsnCsr& w) {
+template <Lazy = void>
+double esn_spectral_radius(const EsnCsr& w) {
   const Index n = w.size;
   if (n > 64) {
     EsnCsrProduct op{&w};
@@ -255,7 +257,8 @@ struct EsnWorkspace {
 
 // Runs every sequence through the reservoir from x = 0, chunk by chunk (W_in·s(u) is one
 // matrix product per chunk), adds each training frame's features to work.sums and stores the held-out frames' features.
-inline void esn_harvest(const EsnReservoir& r, const EsnData& data, EsnWorkspace& work) {
+template <Lazy = void>
+void esn_harvest(const EsnReservoir& r, const EsnData& data, EsnWorkspace& work) {
   const Index n = r.w.size;
   const Index p = r.input.cols();
   const Index q = data.output_mean.size();
@@ -311,7 +314,8 @@ inline void esn_harvest(const EsnReservoir& r, const EsnData& data, EsnWorkspace
 
 // Centres the sums over `frames` training frames: work.sums.normal becomes the lower
 // triangle of Σ (z − z̄)(z − z̄)ᵀ, cross Σ (z − z̄)(ŷ − ȳ)ᵀ, feature z̄ and output ȳ.
-inline void esn_centre(EsnWorkspace& work, Index frames) {
+template <Lazy = void>
+void esn_centre(EsnWorkspace& work, Index frames) {
   EsnSums& s = work.sums;
   const double count = static_cast<double>(frames);
   s.feature /= count;
@@ -395,6 +399,7 @@ class Esn {
   /// that leaves no frame (or, with the search, no held-out frame), or recurrent weights
   /// whose spectral radius cannot be scaled
   /// @throws duet::Cancelled if the progress callback returns false; the Esn is unchanged
+  template <detail::Lazy = void>
   EsnReport fit(std::span<const Matrix> inputs, std::span<const Matrix> outputs);
 
   /// @return a state for one stream, at the start of a sequence (allocates).
@@ -430,6 +435,7 @@ class Esn {
   /// @return q×T outputs
   /// @throws duet::InvalidArgument if the Esn is not fitted or the frames are empty,
   /// non-finite or of another dimension
+  template <detail::Lazy = void>
   [[nodiscard]] Matrix predict(FramesIn inputs) const;
 
   /// @return the input size p (0 before fit).
@@ -546,7 +552,8 @@ inline detail::EsnReservoir Esn::scaled(const detail::EsnCsr& w0, double radius0
   return r;
 }
 
-inline EsnReport Esn::fit(std::span<const Matrix> inputs, std::span<const Matrix> outputs) {
+template <detail::Lazy L>
+EsnReport Esn::fit(std::span<const Matrix> inputs, std::span<const Matrix> outputs) {
   const char* where = "Esn::fit";
   detail::require_sequences(inputs, outputs, where);
   const Params& P = params_;
@@ -776,7 +783,8 @@ inline EsnReport Esn::fit(std::span<const Matrix> inputs, std::span<const Matrix
   return report;
 }
 
-inline Matrix Esn::predict(FramesIn inputs) const {
+template <detail::Lazy L>
+Matrix Esn::predict(FramesIn inputs) const {
   const char* where = "Esn::predict";
   detail::require(input_dimension() > 0, where, "the Esn is not fitted (expected fit first)");
   detail::require_frames(inputs, where, "inputs");

@@ -4,6 +4,7 @@
 /// @brief duet::Linear: least-squares linear regression with bias, optionally ridge.
 
 #include <duet/core/detail/archive.hpp>
+#include <duet/core/detail/lazy.hpp>
 #include <duet/core/concepts.hpp>
 #include <duet/core/detail/affine_least_squares.hpp>
 #include <duet/map/detail/sequences.hpp>
@@ -69,6 +70,7 @@ class Linear {
   /// @param outputs q×Tᵢ output sequences, matching the inputs frame for frame
   /// @throws duet::InvalidArgument for empty, mismatched or non-finite sequences, or a grid
   ///         with fewer than two sequences
+  template <detail::Lazy = void>
   void fit(std::span<const Matrix> inputs, std::span<const Matrix> outputs) {
     detail::require_sequences(inputs, outputs, "Linear::fit");
     double ridge = params_.ridge;
@@ -156,6 +158,7 @@ class Linear {
     Matrix sxx, sxy;
   };
 
+  template <detail::Lazy = void>
   static Moments moments(const Matrix& x, const Matrix& y) {  // x: p×n, y: q×n
     Moments m{static_cast<double>(x.cols()), x.rowwise().sum(), y.rowwise().sum(),
               Matrix::Zero(x.rows(), x.rows()), Matrix()};
@@ -166,6 +169,7 @@ class Linear {
   }
 
   // Minimises Σ‖y − W·x − b‖² + λ·n·‖W‖² from the moments.
+  template <detail::Lazy = void>
   static void solve_ridge(const Moments& m, double ridge, Matrix& weights, Vector& bias) {
     const Vector x_mean = m.sx / m.n, y_mean = m.sy / m.n;
     Matrix normal = m.sxx - m.n * x_mean * x_mean.transpose();
@@ -179,6 +183,7 @@ class Linear {
   }
 
   // Total held-out squared error of every grid value, holding out one sequence at a time.
+  template <detail::Lazy = void>
   std::vector<double> cross_validate(std::span<const Matrix> inputs,
                                      std::span<const Matrix> outputs) const {
     // Every sequence shifted by the overall means, so the moments do not cancel.

@@ -5,6 +5,7 @@
 /// L-BFGS or Adam, with early stopping on held-out frames.
 
 #include <duet/core/detail/archive.hpp>
+#include <duet/core/detail/lazy.hpp>
 #include <duet/core/concepts.hpp>
 #include <duet/core/detail/parallel.hpp>
 #include <duet/core/error.hpp>
@@ -138,6 +139,7 @@ class MlpNet {
 
   /// The forward pass over the columns of `x`; the outputs are the first x.cols() columns
   /// of ws.activations.back().
+  template <Lazy = void>
   void forward(const Vector& theta, FramesIn x, Workspace& ws) const {
     const Index n = x.cols();
     for (Index l = 0; l < layers(); ++l) {
@@ -152,6 +154,7 @@ class MlpNet {
   }
 
   /// Σ‖ŷ − y‖² over the columns of x and y.
+  template <Lazy = void>
   [[nodiscard]] double squared_error(const Vector& theta, FramesIn x, FramesIn y,
                                      Workspace& ws) const {
     forward(theta, x, ws);
@@ -169,6 +172,7 @@ class MlpNet {
 
   /// The data part of the gradient, with the output error scaled by `scale` (1/n for the
   /// mean), written into `gradient`; returns Σ‖ŷ − y‖² over the columns of x and y.
+  template <Lazy = void>
   double data_gradient(const Vector& theta, FramesIn x, FramesIn y, double scale,
                        Vector& gradient, Workspace& ws) const {
     const Index n = x.cols();
@@ -210,6 +214,7 @@ class MlpNet {
   /// The loss L = Σ‖ŷ − y‖²/(2n) + α·Σ‖W‖²/(2n) over the n columns of x and y (scikit-learn's
   /// MLPRegressor objective up to its 1/q on the data term) and its gradient into `gradient`.
   /// `squared_error`, when given, receives Σ‖ŷ − y‖².
+  template <Lazy = void>
   double loss_gradient(const Vector& theta, FramesIn x, FramesIn y, double alpha,
                        Vector& gradient, Workspace& ws, double* squared_error = nullptr) const {
     const Index n = x.cols();
@@ -246,6 +251,7 @@ class MlpChunkedLoss {
   static Index chunk_count(Index frames) noexcept { return frames >= 2 ? 2 : 1; }
 
   /// L and ∇L over the columns of x and y; `squared_error`, when given, receives Σ‖ŷ − y‖².
+  template <Lazy = void>
   double operator()(const Vector& theta, FramesIn x, FramesIn y, Vector& gradient,
                     double* squared_error = nullptr) {
     const Index n = x.cols();
@@ -343,6 +349,7 @@ class Mlp {
   /// @throws duet::InvalidArgument for empty, mismatched or non-finite sequences, or when
   /// validation leaves no frame to train on
   /// @throws duet::Cancelled when the progress callback returns false
+  template <detail::Lazy = void>
   MlpReport fit(std::span<const Matrix> inputs, std::span<const Matrix> outputs);
 
   /// @return a state for one stream (allocates).
@@ -378,6 +385,7 @@ class Mlp {
   /// @brief The outputs for a block of input frames, by one whole-batch forward pass.
   /// @param inputs p×T input frames
   /// @return q×T outputs
+  template <detail::Lazy = void>
   [[nodiscard]] Matrix predict(FramesIn inputs) const {
     const Matrix x = (inputs.colwise() - x_mean_).array().colwise() * x_inverse_scale_.array();
     detail::MlpNet::Workspace ws = net_.workspace(x.cols());
@@ -515,7 +523,8 @@ class Mlp {
 
 static_assert(Mapper<Mlp>);
 
-inline MlpReport Mlp::fit(std::span<const Matrix> inputs, std::span<const Matrix> outputs) {
+template <detail::Lazy L>
+MlpReport Mlp::fit(std::span<const Matrix> inputs, std::span<const Matrix> outputs) {
   constexpr const char* where = "Mlp::fit";
   detail::require_sequences(inputs, outputs, where);
   validate(params_, where);

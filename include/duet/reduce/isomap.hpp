@@ -5,6 +5,7 @@
 /// over all points or with landmark points.
 
 #include <duet/core/detail/archive.hpp>
+#include <duet/core/detail/lazy.hpp>
 #include <duet/core/concepts.hpp>
 #include <duet/core/detail/parallel.hpp>
 #include <duet/core/detail/signs.hpp>
@@ -347,8 +348,9 @@ class CentredSquaredDistances {
 /// The `count` largest eigenpairs of −½·J·S·J for a symmetric matrix S of squared distances
 /// (classical MDS): eigenvalues in decreasing order, unit eigenvectors as columns. Dense
 /// for small matrices, Spectra's Lanczos solver otherwise.
-inline std::pair<Vector, Matrix> mds_eigenpairs(const Matrix& squared, Index count,
-                                                Index workers, const char* where) {
+template <Lazy = void>
+std::pair<Vector, Matrix> mds_eigenpairs(const Matrix& squared, Index count, Index workers,
+                                         const char* where) {
   const Index n = squared.rows();
   const Index ncv = std::min(n, std::max<Index>(2 * count + 1, 20));
   if (n <= 200 || ncv >= n) {
@@ -607,6 +609,7 @@ class Isomap {
   /// @post On any exception the object is unchanged.
   /// @par Complexity
   /// See the class description.
+  template <detail::Lazy = void>
   void fit(FramesIn frames) {
     constexpr const char* where = "Isomap::fit";
     detail::require_manifold_input(frames, params_.k, params_.dimension, where);
@@ -680,6 +683,7 @@ class Isomap {
     double residual_variance = 0.0;
   };
 
+  template <detail::Lazy = void>
   Fitted fit_exact(const detail::AdjacencyGraph& graph, Index workers) const {
     constexpr const char* where = "Isomap::fit";
     const Index n = graph.size(), d = params_.dimension;
@@ -698,6 +702,7 @@ class Isomap {
     return out;
   }
 
+  template <detail::Lazy = void>
   Fitted fit_landmarks(FramesIn frames, const detail::AdjacencyGraph& graph,
                        Index workers) const {
     constexpr const char* where = "Isomap::fit";

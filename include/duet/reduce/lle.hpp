@@ -4,6 +4,7 @@
 /// @brief duet::Lle: locally linear embedding (Roweis & Saul 2000).
 
 #include <duet/core/detail/archive.hpp>
+#include <duet/core/detail/lazy.hpp>
 #include <duet/core/concepts.hpp>
 #include <duet/core/detail/parallel.hpp>
 #include <duet/core/detail/signs.hpp>
@@ -188,7 +189,8 @@ struct LleSpectrum {
 /// Dense path: the full eigen-decomposition of M + g·11ᵀ/N, where g bounds M's spectrum
 /// (largest absolute row sum), so the constant vector — M's null vector — moves to the top
 /// and the bottom `d` eigenpairs are those of M on the complement. O(N³).
-inline LleSpectrum lle_dense_spectrum(const LleSparse& lower, Index d, const char* where) {
+template <Lazy = void>
+LleSpectrum lle_dense_spectrum(const LleSparse& lower, Index d, const char* where) {
   const Index n = lower.rows();
   Matrix m = Matrix::Zero(n, n);
   Vector row_sums = Vector::Zero(n);
@@ -214,7 +216,8 @@ inline LleSpectrum lle_dense_spectrum(const LleSparse& lower, Index d, const cha
 /// here only the pattern is built, once, with the elbow room the ordering works in, and its
 /// values are never touched. Fresh memory is expensive (every new page faults), so this
 /// matters as much as the arithmetic.
-inline std::vector<int> lle_fill_reducing_order(const LleSparse& lower) {
+template <Lazy = void>
+std::vector<int> lle_fill_reducing_order(const LleSparse& lower) {
   const Index n = lower.rows();
   const int* outer = lower.outerIndexPtr();
   const int* inner = lower.innerIndexPtr();
@@ -294,6 +297,7 @@ class LleFactor
     : public Eigen::SimplicialLDLT<LleSparse, Eigen::Upper, Eigen::NaturalOrdering<int>> {
  public:
   /// The symbolic factorisation (elimination tree, column counts) of `upper`.
+  template <Lazy = void>
   void analyze(const LleSparse& upper) { analyzePattern_preordered(upper, true); }
 };
 
@@ -309,6 +313,7 @@ class LleShiftInverse {
   [[nodiscard]] Index rows() const { return factor_->rows(); }
   [[nodiscard]] Index cols() const { return factor_->cols(); }
   /// Writes y = P·(M + s·I)⁻¹·P·x (N values each).
+  template <Lazy = void>
   void perform_op(const Scalar* x, Scalar* y) const {
     const Eigen::Map<const Vector> in(x, rows());
     Eigen::Map<Vector> out(y, rows());
@@ -329,9 +334,9 @@ class LleShiftInverse {
 /// s grows a hundredfold, up to 10⁻⁴ of the mean diagonal.
 /// `lower` is consumed: it is released as soon as its permuted copy exists, so that the
 /// factor can reuse its memory.
-inline LleSpectrum lle_sparse_spectrum(LleSparse lower, Index d, Scalar tolerance,
-                                       Index max_iterations, Index ncv_wanted,
-                                       const char* where) {
+template <Lazy = void>
+LleSpectrum lle_sparse_spectrum(LleSparse lower, Index d, Scalar tolerance,
+                                Index max_iterations, Index ncv_wanted, const char* where) {
   const Index n = lower.rows();
   const auto at = [](Index i) { return static_cast<std::size_t>(i); };
   const std::vector<int> order = lle_fill_reducing_order(lower);
@@ -493,6 +498,7 @@ class Lle {
   ///         weights are not finite (Params::regularization = 0 with k > D)
   /// @throws duet::NumericalError if the eigen-solver fails
   /// @post embedding() is d×N, eigenvalues() has d entries; on a throw nothing changes.
+  template <detail::Lazy = void>
   void fit(FramesIn frames);
 
   /// @return the d×N coordinates of the training frames: unit-norm, centred, mutually
@@ -533,7 +539,8 @@ class Lle {
   Index input_dimension_ = 0;
 };
 
-inline void Lle::fit(FramesIn frames) {
+template <detail::Lazy L>
+void Lle::fit(FramesIn frames) {
   constexpr const char* where = "Lle::fit";
   detail::require_manifold_input(frames, params_.k, params_.dimension, where);
   const Index n = frames.cols(), k = params_.k, d = params_.dimension;

@@ -5,6 +5,7 @@
 /// the unwanted dimensions away while restoring every neighbourhood (Gashler et al. 2007).
 
 #include <duet/core/detail/archive.hpp>
+#include <duet/core/detail/lazy.hpp>
 #include <duet/core/concepts.hpp>
 #include <duet/core/detail/parallel.hpp>
 #include <duet/core/error.hpp>
@@ -132,8 +133,9 @@ inline Index central_frame(const NeighborGraph& graph, std::uint64_t seed) {
 
 /// Centres the frames, rotates them onto their principal axes (decreasing variance) when
 /// `prealign`, finds every neighbour's most collinear partner, and fills the terms.
-inline Shared build(FramesIn frames, const NeighborGraph& graph, Index d, bool prealign,
-                    const char* where) {
+template <Lazy = void>
+Shared build(FramesIn frames, const NeighborGraph& graph, Index d, bool prealign,
+             const char* where) {
   const Index n = frames.cols(), channels = frames.rows(), k = graph.k();
   const Vector mean = frames.rowwise().mean();
   Matrix y = frames.colwise() - mean;
@@ -530,7 +532,8 @@ Outcome sculpt(const Shared& shared, const NeighborGraph& graph, std::uint64_t s
 
 /// Centres the embedding, rotates it onto its principal axes (decreasing variance) and
 /// flips every row so that its entry of largest magnitude is positive.
-inline void orient(Matrix& y) {
+template <Lazy = void>
+void orient(Matrix& y) {
   y = (y.colwise() - y.rowwise().mean()).eval();
   Eigen::SelfAdjointEigenSolver<Matrix> eigen(y * y.transpose());
   if (eigen.info() == Eigen::Success) {
@@ -672,6 +675,7 @@ class ManifoldSculpting {
   /// @post On any exception the object is unchanged.
   /// @par Complexity
   /// See the class description.
+  template <detail::Lazy = void>
   Report fit(FramesIn frames) {
     constexpr const char* where = "ManifoldSculpting::fit";
     detail::require_manifold_input(frames, params_.k, params_.dimension, where);

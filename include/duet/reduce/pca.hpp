@@ -5,6 +5,7 @@
 
 #include <duet/core/concepts.hpp>
 #include <duet/core/detail/archive.hpp>
+#include <duet/core/detail/lazy.hpp>
 #include <duet/core/detail/signs.hpp>
 #include <duet/core/error.hpp>
 #include <duet/core/recording.hpp>
@@ -68,6 +69,7 @@ class Pca {
   /// @param frames D×T training frames, one per column
   /// @throws duet::InvalidArgument if the frames are empty, not finite, or fewer channels
   ///         than Params::dimension
+  template <detail::Lazy = void>
   void fit(FramesIn frames) {
     detail::require_frames(frames, "Pca::fit", "frames");
     const Index channels = frames.rows();
