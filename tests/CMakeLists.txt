@@ -10,6 +10,22 @@ target_link_libraries(duet_static_tests PRIVATE duet::duet duet_warnings)
 add_test(NAME static.concepts
   COMMAND "${CMAKE_COMMAND}" --build "${PROJECT_BINARY_DIR}" --target duet_static_tests)
 
+# Including <duet/duet.hpp> compiles none of the fits' solvers (core/detail/lazy.hpp): a
+# clang++ build of tests/lazy, whose -ftime-trace files list what each file instantiated.
+find_program(DUET_CLANGXX NAMES clang++ clang++-14)
+if(DUET_CLANGXX)
+  add_test(NAME static.lazy_fits
+    COMMAND "${CMAKE_CTEST_COMMAND}" --build-and-test
+      "${CMAKE_CURRENT_SOURCE_DIR}/lazy" "${CMAKE_CURRENT_BINARY_DIR}/lazy"
+      --build-generator "${CMAKE_GENERATOR}"
+      --build-options "-DDUET_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+                      "-DCMAKE_CXX_COMPILER=${DUET_CLANGXX}"
+      --test-command "${CMAKE_COMMAND}" "-DTRACES=${CMAKE_CURRENT_BINARY_DIR}/lazy"
+                     -P "${CMAKE_CURRENT_SOURCE_DIR}/lazy/check.cmake")
+else()
+  message(STATUS "duet: no clang++, so the test static.lazy_fits is not added")
+endif()
+
 add_executable(duet_unit_tests
   unit/core/recording_test.cpp
   unit/core/kd_tree_test.cpp
