@@ -22,6 +22,8 @@ if(DUET_CLANGXX)
                       "-DCMAKE_CXX_COMPILER=${DUET_CLANGXX}"
       --test-command "${CMAKE_COMMAND}" "-DTRACES=${CMAKE_CURRENT_BINARY_DIR}/lazy"
                      -P "${CMAKE_CURRENT_SOURCE_DIR}/lazy/check.cmake")
+  # Its build compiles two files at once.
+  set_tests_properties(static.lazy_fits PROPERTIES PROCESSORS 2)
 else()
   message(STATUS "duet: no clang++, so the test static.lazy_fits is not added")
 endif()
